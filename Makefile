@@ -5,6 +5,7 @@ SHELL := /bin/bash
 JOBS ?= $(shell nproc)
 export DOPPEL_SHARED ?= $(abspath ../shared)
 DEMO_INPUT ?= $(DOPPEL_SHARED)/data/real/dance_1080p30.mp4
+DEMO_TARGET ?= $(DOPPEL_SHARED)/data/real/apose/iper_001_11_1_0000.jpg
 
 .PHONY: all setup build demo test bench asan tsan fuzz format clean
 
@@ -18,13 +19,15 @@ build: setup
 	@cmake --build --preset release -j $(JOBS)
 	@build/release/bin/doppel models convert -q
 
-# The main job on the bundled default clip: writes out/demo.mp4 (with the detected pose drawn on
-# the dancer) and prints the latency summary.
+# The main job on the bundled default clip: a target actor built from a real A-pose photo, the
+# dancer's motion carried onto it and drawn in his place; writes out/demo.mp4 (source | result)
+# and prints the latency summary.
 demo: build
 	@mkdir -p out
-	build/release/bin/doppel run --input $(DEMO_INPUT) --output out/demo.mp4 --set run.overlay=pose \
-	  --stats-json out/demo-stats.json --trace out/demo-trace.json
-	@echo "wrote out/demo.mp4 (stats: out/demo-stats.json, trace: out/demo-trace.json)"
+	build/release/bin/doppel build-target --input $(DEMO_TARGET) --out out/demo-target.doppel
+	build/release/bin/doppel run --input $(DEMO_INPUT) --target out/demo-target.doppel --layout side-by-side \
+	  --output out/demo.mp4 --stats-json out/demo-stats.json --trace out/demo-trace.json
+	@echo "wrote out/demo.mp4 (target: out/demo-target.doppel, stats: out/demo-stats.json, trace: out/demo-trace.json)"
 
 test: build
 	ctest --preset release -j $(JOBS) --no-tests=error

@@ -18,5 +18,6 @@ void add_body_command(CLI::App& root);
 void add_detect_command(CLI::App& root);
 void add_eval_fit_command(CLI::App& root);
 void add_retarget_command(CLI::App& root);
+void add_build_target_command(CLI::App& root);
 
 }  // namespace doppel::apps

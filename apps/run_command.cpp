@@ -1,6 +1,6 @@
 // `doppel run`: the live pipeline from an input to an output, with latency reports.
 // source ─► Detect ─► (pose overlay) ─► Fit ─► Retarget ─► (motion writers) ─► (body overlay)
-// ─► sink; the stages in brackets are debug outputs, and each stage is optional ([run]).
+// ─► Render ─► sink; the stages in brackets are debug outputs, and each stage is optional ([run]).
 
 #include <cstdio>
 #include <fstream>
@@ -17,6 +17,7 @@
 #include "apps/body_overlay_stage.h"
 #include "apps/motion_writers.h"
 #include "apps/pose_overlay.h"
+#include "apps/render_options.h"
 #include "apps/user_constraints_file.h"
 #include "body/body_model.h"
 #include "core/error.h"
@@ -35,7 +36,7 @@ struct RunOptions {
   std::string input, output;
   std::string stats_json, trace;
   std::vector<std::string> motion_out;
-  std::string target_shape, constraints;
+  std::string target_shape, constraints, target, background, layout;
   int64_t frames = -1;
   bool print_ffmpeg = false;
   bool quiet = false;
@@ -77,13 +78,17 @@ render::OverlayStyle overlay_style(const Config& config) {
 }
 
 // The stages between source and sink, in order, as the [run] section configures them. `model`
-// is the body model, loaded when a stage needs it; `motion_out` the --motion-out files; `fps`
-// the input's frame rate (for time ranges in a constraints file).
+// is the body model, loaded when a stage needs it; `target` the target actor (run.render);
+// `motion_out` the --motion-out files; `info` the input's format.
 std::vector<std::unique_ptr<Stage>> run_stages(const Config& config, const body::BodyModel* model,
-                                               const std::vector<std::string>& motion_out, double fps) {
+                                               const TargetModel* target,
+                                               const std::vector<std::string>& motion_out, const VideoInfo& info) {
+  const double fps = info.fps.value();
   const bool detect = config.get_bool("run.detect");
   const bool fit = config.get_bool("run.fit");
   const bool retarget = config.get_bool("run.retarget");
+  const bool render = config.get_bool("run.render");
+  if (render && !retarget) throw UsageError("run.render = true draws the retargeted target: it needs run.retarget = true");
   const std::string overlay = config.get_choice("run.overlay", {"none", "pose", "fit", "target"});
   if (overlay == "pose" && !detect)
     throw UsageError("run.overlay = \"pose\" draws what Detect finds: it needs run.detect = true");
@@ -102,6 +107,7 @@ std::vector<std::unique_ptr<Stage>> run_stages(const Config& config, const body:
   stages.push_back(std::make_unique<solver::FitStage>(*model, options));
   if (retarget) {
     solver::RetargetStageOptions r = solver::retarget_stage_options(config, *model);
+    if (render) r.target_shape = target->shape;
     if (const std::string file = config.get_string("retarget.constraints"); !file.empty())
       r.constraints = load_user_constraints(file, fps, -1, solver::camera_from_motion().transpose());
     stages.push_back(std::make_unique<solver::RetargetStage>(*model, r));
@@ -111,6 +117,9 @@ std::vector<std::unique_ptr<Stage>> run_stages(const Config& config, const body:
   if (overlay == "fit" || overlay == "target")
     stages.push_back(std::make_unique<BodyOverlayStage>(*model, options.camera, overlay_style(config),
                                                         overlay == "fit" ? MotionOf::source : MotionOf::target));
+  if (render)
+    stages.push_back(std::make_unique<render::RenderStage>(
+        *model, *target, render_stage_options(config, options.camera.make(info.width, info.height))));
   return stages;
 }
 
@@ -123,6 +132,14 @@ void run(const RunOptions& o) {
     config.set("retarget.target_shape=" + o.target_shape);
   }
   if (!o.constraints.empty()) config.set("retarget.constraints=" + o.constraints);
+  if (!o.target.empty()) {
+    config.set("run.fit=true");
+    config.set("run.retarget=true");
+    config.set("run.render=true");
+    config.set("render.target=" + o.target);
+  }
+  if (!o.background.empty()) config.set("render.background=" + o.background);
+  if (!o.layout.empty()) config.set("render.layout=" + o.layout);
   const size_t capacity = static_cast<size_t>(config.get_int("stream.queue_capacity", 1, 1024));
   const std::string live = config.get_choice("input.live", {"auto", "true", "false"});
   const bool pace = config.get_bool("input.pace");
@@ -134,7 +151,9 @@ void run(const RunOptions& o) {
   // After the input and output are known good: loading the models takes a while.
   std::optional<body::BodyModel> model;
   if (config.get_bool("run.fit")) model = body::BodyModel::load(body::BodyModel::default_dir());
-  auto stages = run_stages(config, model ? &*model : nullptr, o.motion_out, info.fps.value());
+  std::optional<TargetModel> target;
+  if (config.get_bool("run.render")) target = load_target(config, *model);
+  auto stages = run_stages(config, model ? &*model : nullptr, target ? &*target : nullptr, o.motion_out, info);
   if (o.print_ffmpeg) {
     auto kind = io::sink_kind(o.output);
     if (kind == io::SinkKind::raw) {
@@ -180,6 +199,14 @@ void add_run_command(CLI::App& root) {
   cmd->add_option("--target-shape", opts->target_shape,
                   "Retarget onto this shape (name=value,... or a TOML file, see `doppel body --help`) and draw "
                   "it: sets run.fit, run.retarget, retarget.target_shape and, unless set, run.overlay = target");
+  cmd->add_option("--target", opts->target,
+                  "The target actor (NAME.doppel, from `doppel build-target`): retarget onto it and draw it in place "
+                  "of the source actor; sets run.fit, run.retarget, run.render and render.target");
+  cmd->add_option("--background", opts->background,
+                  "What the target is drawn over: inpainted (the scene without the source actor; default), source "
+                  "(the frame as it is), or an image or video file; sets render.background");
+  cmd->add_option("--layout", opts->layout,
+                  "output (the result alone; default) or side-by-side (source | result); sets render.layout");
   cmd->add_option("--constraints", opts->constraints,
                   "Retargeting constraints file (JSON, see `doppel retarget --help`): sets retarget.constraints");
   cmd->add_flag("--print-ffmpeg", opts->print_ffmpeg, "Print on stderr the ffmpeg command that reads this pipe output");
@@ -191,7 +218,9 @@ void add_run_command(CLI::App& root) {
               "--set run.overlay=fit the fitted body drawn on the frames ([view]); Retarget (the motion\n"
               "carried onto the target's body; --target-shape or --set run.retarget=true, [retarget]),\n"
               "then with run.overlay=target the target's body drawn on the frames. Retarget holds\n"
-              "retarget.lookahead frames back: that many frames of latency.\n"
+              "retarget.lookahead frames back: that many frames of latency. Render (--target: the target\n"
+              "actor ray cast in the retargeted pose, textured from its reference views, over the scene\n"
+              "with the source actor removed; [render], [background]).\n"
               "File and pipe inputs never drop a frame: the output has exactly as many frames as\n"
               "the input. Live inputs (V4L2, or --set input.pace=true) drop at the source when the\n"
               "pipeline falls behind; drops are counted per reason in the summary.\n"

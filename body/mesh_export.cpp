@@ -1,11 +1,13 @@
 #include "body/mesh_export.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <map>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -59,6 +61,21 @@ class GltfBuffer {
   std::vector<unsigned char> bytes_;
 };
 
+// A relative file name as a glTF uri (RFC 3986: reserved and non-ASCII bytes percent-encoded).
+std::string file_uri(const std::filesystem::path& file) {
+  const std::string name = file.generic_string();
+  if (file.is_absolute() || std::any_of(file.begin(), file.end(), [](const auto& part) { return part == ".."; }))
+    throw UsageError(name + ": a glTF texture must be named relative to the .gltf, inside its folder");
+  std::string uri;
+  for (const unsigned char c : name) {
+    if (std::isalnum(c) || (c && std::strchr("-._~/", c)))
+      uri += static_cast<char>(c);
+    else
+      uri += fmt::format("%{:02X}", c);
+  }
+  return uri;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> pose_mesh(const BodyModel& model, const ShapedBody& body, const Pose& pose) {
@@ -93,7 +110,8 @@ void write_obj(const std::filesystem::path& path, const Mesh& mesh, const std::v
   if (!out) throw OutputError(path.string() + ": write failed");
 }
 
-void write_gltf(const std::filesystem::path& path, const BodyModel& model, const ShapedBody& body, const Pose& pose) {
+void write_gltf(const std::filesystem::path& path, const BodyModel& model, const ShapedBody& body, const Pose& pose,
+                const std::filesystem::path& texture_png) {
   const Mesh& mesh = model.mesh();
   const SkinBinding& skin = model.skin();
   // glTF vertices carry one UV each: split mesh vertices at UV seams.
@@ -148,6 +166,17 @@ void write_gltf(const std::filesystem::path& path, const BodyModel& model, const
                                 {"primitives", json::array({{{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv},
                                                                               {"JOINTS_0", jn}, {"WEIGHTS_0", wt}}},
                                                              {"indices", idx}}})}}});
+  if (!texture_png.empty()) {
+    // Clamped, not repeated: the UV islands end at the texture's border. Dielectric and rough,
+    // as skin and clothes look under a photo's light, which the texture already holds.
+    doc["images"] = json::array({{{"uri", file_uri(texture_png)}}});
+    doc["samplers"] = json::array({{{"magFilter", 9729}, {"minFilter", 9729}, {"wrapS", 33071}, {"wrapT", 33071}}});
+    doc["textures"] = json::array({{{"sampler", 0}, {"source", 0}}});
+    doc["materials"] = json::array({{{"name", "body"},
+                                     {"pbrMetallicRoughness",
+                                      {{"baseColorTexture", {{"index", 0}}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}});
+    doc["meshes"][0]["primitives"][0]["material"] = 0;
+  }
   // Nodes follow the influences: the joints in kJointNames order, then the twist bones, each a
   // sibling of its joint; the last node holds the skinned mesh.
   json nodes = json::array();

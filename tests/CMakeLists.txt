@@ -23,4 +23,6 @@ foreach(folder core io detect body solver render eval stream apps)
   # `make tsan` runs under TSan.
   gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${folder})
 endforeach()
+# Rendering is judged by eval's image metrics (SSIM of re-rendered views).
+target_link_libraries(test_render PRIVATE doppel::eval)
 

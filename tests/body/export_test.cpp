@@ -3,8 +3,16 @@
 #include <fstream>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+// tinygltf, the glTF loader Blender-like viewers share, judges the file; images through OpenCV.
+#define TINYGLTF_IMPLEMENTATION
+#define TINYGLTF_NO_STB_IMAGE
+#define TINYGLTF_NO_STB_IMAGE_WRITE
+#include <tiny_gltf.h>
 
 #include "body/preview.h"
+#include "core/error.h"
 #include "model.h"
 
 namespace doppel::body {
@@ -56,6 +64,77 @@ TEST(Export, GltfIsASkinnedMeshOnTheDrivingSkeleton) {
   EXPECT_NEAR(position["max"][1].get<double>(), s.stature, 1e-6);
   const auto& indices = doc["accessors"][doc["meshes"][0]["primitives"][0]["indices"].get<int>()];
   EXPECT_EQ(indices["count"].get<size_t>(), 3 * m.mesh().triangles.size());
+}
+
+bool decode_image(tinygltf::Image* image, int, std::string* err, std::string*, int, int, const unsigned char* bytes,
+                  int size, void*) {
+  const cv::Mat m = cv::imdecode(cv::Mat(1, size, CV_8U, const_cast<unsigned char*>(bytes)), cv::IMREAD_UNCHANGED);
+  if (m.empty()) {
+    *err += "undecodable image";
+    return false;
+  }
+  image->width = m.cols;
+  image->height = m.rows;
+  image->component = m.channels();
+  image->bits = 8;
+  image->pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+  image->image.assign(m.data, m.data + m.total() * m.elemSize());
+  return true;
+}
+
+TEST(Export, GltfCarriesTheBaseColourTextureOnADeformedBody) {
+  doppel::testing::TempDir dir;
+  const BodyModel& m = body_model();
+  ShapedBody s = m.shape();
+  for (auto& v : s.vertices) v.x() *= 1.25;  // a "silhouette deformation": the file holds these vertices
+  double widest = 0;
+  for (int v : m.mesh().surface) widest = std::max(widest, s.vertices[v].x());
+  cv::imwrite((dir / "skin tone.png").string(), cv::Mat(16, 32, CV_8UC3, cv::Scalar(10, 20, 200)));
+  write_gltf(dir / "body.gltf", m, s, bent_elbow(), "skin tone.png");
+
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(decode_image, nullptr);
+  tinygltf::Model gltf;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadASCIIFromFile(&gltf, &err, &warn, (dir / "body.gltf").string())) << err;
+  EXPECT_EQ(err, "");
+  EXPECT_EQ(warn, "");
+  // The texture: referenced by a percent-encoded uri, found and decoded next to the .gltf.
+  ASSERT_EQ(gltf.images.size(), 1u);
+  EXPECT_EQ(gltf.images[0].uri, "skin%20tone.png");
+  EXPECT_EQ(gltf.images[0].width, 32);
+  EXPECT_EQ(gltf.images[0].height, 16);
+  const tinygltf::Primitive& primitive = gltf.meshes.at(0).primitives.at(0);
+  ASSERT_EQ(primitive.material, 0);
+  const int texture = gltf.materials[0].pbrMetallicRoughness.baseColorTexture.index;
+  ASSERT_GE(texture, 0);
+  EXPECT_EQ(gltf.textures.at(texture).source, 0);
+  EXPECT_EQ(gltf.materials[0].pbrMetallicRoughness.baseColorTexture.texCoord, 0);
+  // Still the skinned body on its armature.
+  ASSERT_EQ(gltf.skins.size(), 1u);
+  EXPECT_EQ(gltf.skins[0].joints.size(), static_cast<size_t>(kInfluenceCount));
+  EXPECT_EQ(gltf.nodes.at(kInfluenceCount).skin, 0);
+  for (const char* a : {"POSITION", "TEXCOORD_0", "JOINTS_0", "WEIGHTS_0"}) EXPECT_TRUE(primitive.attributes.count(a)) << a;
+  EXPECT_NEAR(gltf.accessors.at(primitive.attributes.at("POSITION")).maxValues.at(0), widest, 1e-6);
+  // Every texcoord lies on the texture, and together they cover most of it.
+  const tinygltf::Accessor& uv = gltf.accessors.at(primitive.attributes.at("TEXCOORD_0"));
+  ASSERT_EQ(uv.componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
+  const tinygltf::BufferView& view = gltf.bufferViews.at(uv.bufferView);
+  ASSERT_GE(view.byteLength, uv.count * 2 * sizeof(float));
+  std::vector<float> uvs(2 * uv.count);
+  std::memcpy(uvs.data(), gltf.buffers.at(view.buffer).data.data() + view.byteOffset + uv.byteOffset,
+              uvs.size() * sizeof(float));
+  float lo = 1, hi = 0;
+  for (float t : uvs) {
+    ASSERT_GE(t, 0.0f);
+    ASSERT_LE(t, 1.0f);
+    lo = std::min(lo, t);
+    hi = std::max(hi, t);
+  }
+  EXPECT_GT(hi - lo, 0.8f);
+
+  EXPECT_THROW(write_gltf(dir / "b.gltf", m, s, bent_elbow(), dir / "skin tone.png"), UsageError);
+  EXPECT_THROW(write_gltf(dir / "b.gltf", m, s, bent_elbow(), "../skin.png"), UsageError);
 }
 
 TEST(Preview, DrawsTheBodyFrontAndSide) {

@@ -1,0 +1,22 @@
+// Image similarity against known truth: how far a rendered or inpainted image is from the real
+// one, as the paper scores its results (SSIM, MSE, PSNR).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+namespace doppel::eval {
+
+// SSIM (Wang et al. 2004): Gaussian window 11×11, σ 1.5, K1 0.01, K2 0.03, L 255, on luminance
+// (BT.601 from BGR) unless `colour` (then the mean over the three channels); the mean of the SSIM
+// map over `mask` (8-bit, non-zero = scored; empty = the whole image). Images: same size, 8-bit, 1
+// or 3 channels. The map has the images' size: windows at the border see the image mirrored
+// (BORDER_REFLECT_101), so every pixel, even at the edge, has a score.
+double ssim(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = {}, bool colour = false);
+
+// Mean squared error on 0–255 intensities over all channels of the masked pixels.
+double mse(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = {});
+
+// 10·log10(255²/MSE) dB, +inf when the images are equal (over the mask).
+double psnr(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = {});
+
+}  // namespace doppel::eval

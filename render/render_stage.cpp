@@ -1,0 +1,74 @@
+#include "render/render_stage.h"
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "render/body_overlay.h"
+#include "render/compositing.h"
+#include "render/texture_baking.h"
+
+namespace doppel::render {
+
+RenderStage::RenderStage(const body::BodyModel& model, const TargetModel& target, RenderStageOptions options)
+    : model_(model),
+      options_(std::move(options)),
+      target_(target_shaped_body(model, target)),
+      caster_(model.mesh().triangles, static_cast<int>(model.mesh().vertices.size()), options_.threads),
+      texturer_(model, target, options_.texturing) {}
+
+RenderStage::~RenderStage() = default;
+
+VideoInfo RenderStage::open(const VideoInfo& in) {
+  if (in.width != options_.camera.width || in.height != options_.camera.height)
+    throw UsageError(fmt::format("render: the stream is {}x{}, the camera {}x{}", in.width, in.height,
+                                 options_.camera.width, options_.camera.height));
+  if (options_.background == BackgroundMode::inpainted) plate_.emplace(options_.plate);
+  VideoInfo out = in;
+  if (options_.layout == Layout::side_by_side) out.width *= 2;
+  return out;
+}
+
+cv::Mat RenderStage::background(const FramePacket& packet) {
+  switch (options_.background) {
+    case BackgroundMode::source: return packet.image.clone();
+    case BackgroundMode::replacement: {
+      cv::Mat image = options_.replacement(packet.index), out;
+      cv::resize(image, out, packet.image.size(), 0, 0, cv::INTER_AREA);
+      return out;
+    }
+    case BackgroundMode::inpainted: break;
+  }
+  const bool person = packet.pose && packet.pose->present && !packet.pose->mask.empty();
+  plate_->update(packet.image, person ? packet.pose->mask : cv::Mat());
+  // Outside the actor's region the live frame is the truth; inside it, the plate.
+  cv::Mat out = packet.image.clone();
+  if (person) plate_->plate().copyTo(out, plate_->occluded());
+  return out;
+}
+
+void RenderStage::process(FramePacket& packet) {
+  if (packet.image.empty()) return;
+  cv::Mat frame = background(packet);
+  if (packet.target && packet.target->pose.size() == body::kPoseSize) {
+    // A pose the solver could not make sense of (non-finite) is this frame's failure alone.
+    try {
+      const body::Pose pose(packet.target->pose);
+      const CameraBody posed = pose_in_camera(model_, target_, pose, options_.camera_from_body);
+      caster_.update(posed.vertices);
+      caster_.cast(options_.camera, hits_);
+      packet.target_layer.create(packet.image.size(), CV_8UC4);
+      texturer_.shade(hits_, pose, options_.camera_from_body, packet.target_layer);
+      packet.target_depth = hits_.depth;
+      packet.target_area = hits_.area;
+      composite(packet.target_layer, frame, frame);
+    } catch (const InputError& e) {
+      packet.status = PacketStatus::failed;
+      packet.status_message = std::string("render: ") + e.what();
+    }
+  }
+  if (options_.layout == Layout::side_by_side) frame = side_by_side(packet.image, frame);
+  packet.image = frame;
+}
+
+}  // namespace doppel::render
