@@ -89,7 +89,9 @@ struct RayCaster::Impl {
   RTCScene scene = nullptr;
   tbb::task_arena arena;
   bool updated = false;
-  cv::Mat1b centre_hit;  // the first pass's hits, read by the silhouette pass
+  // The first pass's hits, read by the silhouette pass; one pixel wider on every side than the
+  // area, where nothing is hit.
+  cv::Mat1b centre_hit;
   RayCastTimings timings;
 
   // Embree reports errors from whichever thread met them, the TBB workers included.
@@ -260,7 +262,8 @@ void RayCaster::cast(const Camera& camera, HitBuffer& out) {
   out.barycentric.create(area.size());
   out.depth.create(area.size());
   out.coverage.create(area.size());
-  m.centre_hit.create(area.size());
+  m.centre_hit.create(area.height + 2, area.width + 2);
+  m.centre_hit = 0;
 
   m.arena.execute([&] {
     m.trace_centres(camera, out);
@@ -296,7 +299,7 @@ void RayCaster::Impl::trace_centres(const Camera& camera, HitBuffer& out) {
         out.barycentric(r, c) = h ? cv::Vec2f(packet.hit.u[i], packet.hit.v[i]) : cv::Vec2f(0, 0);
         out.depth(r, c) = h ? packet.ray.tfar[i] : kInf;
         out.coverage(r, c) = h ? 1.0f : 0.0f;
-        centre_hit(r, c) = h;
+        centre_hit(r + 1, c + 1) = h;
       }
     }
   });
@@ -312,14 +315,11 @@ void RayCaster::Impl::trace_silhouette(const Camera& camera, HitBuffer& out) {
   parallel_tiles(tiles_x * tiles_y, [&](const tbb::blocked_range<int>& range) {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     alignas(64) RTCRayHit16 packet;
     alignas(64) int valid[16];
     std::array<cv::Point, kPixels> batch;
     int queued = 0;
-    // Outside the area nothing can be hit.
-    auto state = [&](int r, int c) {
-      return r >= 0 && c >= 0 && r < area.height && c < area.width && centre_hit(r, c);
-    };
     auto flush = [&] {
       for (int k = 0; k < kPixels; ++k)
         for (int s = 0; s < kSubs; ++s) {
@@ -334,7 +334,7 @@ void RayCaster::Impl::trace_silhouette(const Camera& camera, HitBuffer& out) {
       rtcIntersect16(valid, scene, &context, &packet);
       for (int k = 0; k < queued; ++k) {
         const cv::Point& p = batch[k];
-        const bool centre = centre_hit(p.y, p.x);
+        const bool centre = centre_hit(p.y + 1, p.x + 1);
         int hits = centre ? 1 : 0, nearest = -1;
         for (int s = 0; s < kSubs; ++s) {
           const int i = k * kSubs + s;
@@ -353,13 +353,15 @@ void RayCaster::Impl::trace_silhouette(const Camera& camera, HitBuffer& out) {
     };
     for (int tile = range.begin(); tile != range.end(); ++tile) {
       const int r0 = (tile / tiles_x) * kTile, c0 = (tile % tiles_x) * kTile;
-      for (int r = r0; r < std::min(r0 + kTile, area.height); ++r)
+      for (int r = r0; r < std::min(r0 + kTile, area.height); ++r) {
+        const uchar *up = centre_hit[r], *row = centre_hit[r + 1] + 1, *down = centre_hit[r + 2];
         for (int c = c0; c < std::min(c0 + kTile, area.width); ++c) {
-          const bool s = centre_hit(r, c);
-          if (state(r - 1, c) == s && state(r + 1, c) == s && state(r, c - 1) == s && state(r, c + 1) == s) continue;
+          const uchar s = row[c];
+          if (up[c + 1] == s && down[c + 1] == s && row[c - 1] == s && row[c + 1] == s) continue;
           batch[queued++] = {c, r};
           if (queued == kPixels) flush();
         }
+      }
       if (queued > 0) flush();
     }
   });

@@ -35,6 +35,13 @@ TEST(Config, DefaultsAreTheDocumentedFile) {
   EXPECT_EQ(c.dump(), again.dump());
 }
 
+TEST(Config, TheQualityPresetSetsOnlyKnownKeys) {
+  Config c = Config::defaults();
+  c.merge_file(std::string(DOPPEL_SOURCE_DIR) + "/configs/quality.toml");
+  EXPECT_EQ(c.get_choice("background.inpaint", {"telea", "exemplar"}), "exemplar");
+  EXPECT_EQ(c.get_int("retarget.lookahead", 0, 1000), 30);
+}
+
 TEST(Config, FileOverridesAndUnknownKeysAreNamed) {
   testing::TempDir dir;
   auto path = (dir / "c.toml").string();
