@@ -5,7 +5,6 @@
 
 #include <Eigen/SVD>
 #include <ceres/ceres.h>
-#include <ceres/dynamic_autodiff_cost_function.h>
 #include <ceres/normal_prior.h>
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
@@ -20,6 +19,9 @@
 namespace doppel::solver {
 
 ShapedPoser::ShapedPoser(const body::BodyModel& model) : model_(model) {
+  if (model.shapes().size() != kShapeSize)
+    throw UsageError(fmt::format("target fit: the shape space has {} parameters, not {}", model.shapes().size(),
+                                 kShapeSize));
   const body::Mesh& mesh = model.mesh();
   basis_index_.assign(mesh.vertices.size(), -1);
   std::vector<std::vector<int>> groups;
@@ -40,7 +42,42 @@ ShapedPoser::ShapedPoser(const body::BodyModel& model) : model_(model) {
   // 2 cm relative to the others there.
   for (int v : mesh.surface)
     if (mesh.vertices[v].y() < lo + 0.02) bottom_.push_back(basis_index_[v]);
-  basis_ = body::PointBasis(model.shapes(), mesh.vertices, groups);
+  for (int j = 0; j < body::kJointCount; ++j)
+    for (int rj : model.binding().pivots[j]) {
+      pivots_[j].push_back(static_cast<int>(groups.size()));
+      groups.push_back(model.rig().joints[rj]);
+    }
+
+  // Each point's mean rest place and its offset per target that moves it (as body::PointBasis).
+  const body::ShapeSpace& space = model.shapes();
+  std::vector<std::vector<std::pair<int, double>>> uses(mesh.vertices.size());
+  points_.resize(groups.size());
+  for (size_t g = 0; g < groups.size(); ++g) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int v : groups[g]) {
+      sum += mesh.vertices[v];
+      uses[v].emplace_back(static_cast<int>(g), 1.0 / groups[g].size());
+    }
+    points_[g].base = sum / groups[g].size();
+  }
+  for (int t = 0; t < space.target_count(); ++t) {
+    const body::Target& target = space.target(t);
+    for (size_t k = 0; k < target.vertices.size(); ++k)
+      for (const auto& [g, share] : uses[target.vertices[k]]) {
+        Point& point = points_[g];
+        if (point.targets.empty() || point.targets.back() != t) {
+          point.targets.push_back(t);
+          point.deltas.emplace_back(Eigen::Vector3d::Zero());
+        }
+        point.deltas.back() += share * target.offsets[k];
+      }
+  }
+  bottom_heights_ = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(bottom_.size()), space.target_count() + 1);
+  for (size_t i = 0; i < bottom_.size(); ++i) {
+    const Point& point = points_[bottom_[i]];
+    bottom_heights_(i, space.target_count()) = point.base.y();
+    for (size_t k = 0; k < point.targets.size(); ++k) bottom_heights_(i, point.targets[k]) = point.deltas[k].y();
+  }
 }
 
 namespace {
@@ -49,9 +86,6 @@ using body::Pose;
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-// Parameters the cost functor differentiates at once: one pose and all of β in one pass.
-constexpr int kStride = body::kPoseSize + 25;
 
 // The views' world landmarks turned onto the first view's by their torsos, so that the shape
 // consensus, which reads differences between successive frames as noise, sees the views as
@@ -193,10 +227,10 @@ TargetFitResult fit_target(const body::BodyModel& model, const std::vector<Targe
     for (int k = 0; k < count; ++k) {
       const SilhouetteView& sv = silhouettes[k];
       const BodySilhouette body = render_silhouette(model, shaped, poses[k], sv, options.contour_points);
-      auto* cost = new ViewCost{poser, landmarks, views[k].camera, observations[k],
+      ViewCost cost{poser, landmarks, views[k].camera, observations[k],
                                 options.pixel_sigma * landmark_extent(observations[k]), options.world_sigma,
                                 sv.camera, *fields[k], {}, {}, options.silhouette_sigma_px, 0, 0};
-      for (const auto& c : body.contour) cost->contour.push_back(c.vertex);
+      for (const auto& c : body.contour) cost.contour.push_back(c.vertex);
       // Mask outline points to their nearest body contour vertex; far ones are another part's.
       const double reach = 0.1 * sv.camera.height;
       for (const Eigen::Vector2d& q : outlines[k]) {
@@ -207,17 +241,13 @@ TargetFitResult fit_target(const body::BodyModel& model, const std::vector<Targe
             best_d = d;
             best = static_cast<int>(c);
           }
-        if (best >= 0) cost->matches.push_back({best, q});
+        if (best >= 0) cost.matches.push_back({best, q});
       }
       // Each direction gets half the silhouette's weight, spread over its terms.
       const double share = options.silhouette_weight * pose_landmark_count / 2;
-      cost->contour_scale = cost->contour.empty() ? 0 : std::sqrt(share / cost->contour.size());
-      cost->match_scale = cost->matches.empty() ? 0 : std::sqrt(share / cost->matches.size());
-      auto* function = new ceres::DynamicAutoDiffCostFunction<ViewCost, kStride>(cost);
-      function->AddParameterBlock(nb);
-      function->AddParameterBlock(body::kPoseSize);
-      function->SetNumResiduals(cost->residual_count());
-      problem.AddResidualBlock(function, nullptr, beta.data(), poses[k].data());
+      cost.contour_scale = cost.contour.empty() ? 0 : std::sqrt(share / cost.contour.size());
+      cost.match_scale = cost.matches.empty() ? 0 : std::sqrt(share / cost.matches.size());
+      problem.AddResidualBlock(new ViewCostFunction(std::move(cost)), nullptr, beta.data(), poses[k].data());
 
       Eigen::VectorXd pull = Eigen::VectorXd::Constant(body::kPoseSize, options.pose_prior);
       pull.head<3>().setConstant(0.01);
@@ -233,7 +263,9 @@ TargetFitResult fit_target(const body::BodyModel& model, const std::vector<Targe
 
     ceres::Solver::Options solver;
     solver.max_num_iterations = options.max_iterations;
-    solver.linear_solver_type = ceres::DENSE_SCHUR;
+    // The poses' blocks eliminated by conjugate gradients: measured 2.5× faster than the dense
+    // Schur complement here, whose time went into forming every pose block's normal equations.
+    solver.linear_solver_type = ceres::ITERATIVE_SCHUR;
     solver.num_threads = 2;
     solver.function_tolerance = 1e-5;
     solver.logging_type = ceres::SILENT;

@@ -2,6 +2,7 @@
 // body with noise, masks rendered from its mesh, the body turned in front of one camera.
 #include "solver/target_fit.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <random>
 
@@ -19,6 +20,7 @@
 #include "solver/contour_deformation.h"
 #include "solver/landmark_body.h"
 #include "solver/motion_smoothing.h"
+#include "solver/silhouette_costs.h"
 #include "solver/types.h"
 
 namespace doppel::solver {
@@ -141,6 +143,80 @@ void check_fit(const Scene& scene, const TargetFitResult& r, const char* label, 
   }
   EXPECT_LT(relative, joint_tolerance);
   EXPECT_LT(root, 0.15);
+}
+
+// The fit's posed body against the model's own shaping and skinning, and its derivatives against
+// central differences. The twist joints stay at rest: their twist axes follow β, which the fit's
+// derivatives (as the full Jets before them) leave out.
+TEST(TargetFit, ShapedPoserMatchesTheModelAndItsDerivatives) {
+  const body::BodyModel& m = body_model();
+  const body::ShapeSpace& space = m.shapes();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(0, 1);
+  Eigen::VectorXd beta = space.defaults();
+  // Away from the memberships' kinks (0.5 for macros, 0 for measures), inside the ranges.
+  for (int p = 0; p < space.size(); ++p) {
+    const auto& range = space.parameters()[p];
+    const double step = (0.05 + 0.1 * unit(rng)) * (range.max - range.min);
+    beta[p] = std::clamp(beta[p] + (unit(rng) < 0.5 ? -step : step), range.min + 0.01, range.max - 0.01);
+  }
+  body::Pose pose = body::Pose::Zero();
+  std::normal_distribution<double> angle(0, 0.3);
+  for (int j = 0; j < body::kJointCount; ++j)
+    if (std::find(body::kTwistJoints.begin(), body::kTwistJoints.end(), j) == body::kTwistJoints.end())
+      for (int k = 0; k < 3; ++k) pose[3 * j + k] = angle(rng);
+  pose.tail<3>() = Eigen::Vector3d(0.1, -1.0, -3.0);
+
+  const ShapedPoser poser(m);
+  const std::vector<body::Landmark> landmarks = body::landmarks(m, body::LandmarkSet::blazepose33);
+  std::vector<int> vertices;
+  for (size_t i = 0; i < m.mesh().surface.size(); i += 97) vertices.push_back(m.mesh().surface[i]);
+  const int nv = static_cast<int>(vertices.size()), np = nv + pose_landmark_count;
+  auto evaluate = [&](const Eigen::VectorXd& b, const body::Pose& q) {
+    std::vector<body::Vec3<double>> out(np);
+    poser.posed(b.data(), q.data(), vertices, out.data(), landmarks, out.data() + nv);
+    return out;
+  };
+
+  const std::vector<Eigen::Vector3d> mesh = body::pose_mesh(m, m.shape(beta), pose);
+  const std::vector<body::Vec3<double>> value = evaluate(beta, pose);
+  double value_error = 0;
+  for (int i = 0; i < nv; ++i) value_error = std::max(value_error, (value[i] - mesh[vertices[i]]).norm());
+
+  std::vector<body::Vec3<Dual>> dual(np);
+  poser.posed(beta.data(), pose.data(), vertices, dual.data(), landmarks, dual.data() + nv);
+  double error[2] = {0, 0}, scale[2] = {0, 0};  // by β, by the pose
+  constexpr double h = 1e-6;
+  for (int c = 0; c < kShapeSize + body::kPoseSize; ++c) {
+    Eigen::VectorXd b0 = beta, b1 = beta;
+    body::Pose q0 = pose, q1 = pose;
+    if (c < kShapeSize) {
+      b0[c] -= h;
+      b1[c] += h;
+    } else {
+      q0[c - kShapeSize] -= h;
+      q1[c - kShapeSize] += h;
+    }
+    const int side = c < kShapeSize ? 0 : 1;
+    const auto lo = evaluate(b0, q0), hi = evaluate(b1, q1);
+    for (int i = 0; i < np; ++i)
+      for (int k = 0; k < 3; ++k) {
+        const double numeric = (hi[i][k] - lo[i][k]) / (2 * h);
+        error[side] = std::max(error[side], std::abs(numeric - dual[i][k].v[c]));
+        scale[side] = std::max(scale[side], std::abs(numeric));
+      }
+  }
+  double dual_value_error = 0;
+  for (int i = 0; i < np; ++i)
+    for (int k = 0; k < 3; ++k) dual_value_error = std::max(dual_value_error, std::abs(dual[i][k].a - value[i][k]));
+  std::printf("posed body: %d vertices, %.1e m from the model's mesh; derivative errors %.1e (β, largest %.2f), "
+              "%.1e (pose, largest %.2f)\n",
+              nv, value_error, error[0], scale[0], error[1], scale[1]);
+  EXPECT_LT(value_error, 1e-9);
+  EXPECT_LT(dual_value_error, 1e-12);
+  EXPECT_GT(scale[0], 0.01);
+  EXPECT_LT(error[0], 1e-6 * std::max(1.0, scale[0]));
+  EXPECT_LT(error[1], 1e-6 * std::max(1.0, scale[1]));
 }
 
 TEST(TargetFit, EightViewsRecoverShapeAndPoses) {
