@@ -12,27 +12,18 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
 
-#include <opencv2/imgproc.hpp>
-
 #include "body/body_model.h"
-#include "body/landmarks.h"
 #include "body/mesh_export.h"
 #include "body/shape_spec.h"
+#include "eval/synthetic_target.h"
 #include "io/target_file.h"
-#include "render/body_overlay.h"
-#include "render/body_parts.h"
-#include "render/compositing.h"
-#include "render/ray_caster.h"
 #include "render/texture_baking.h"
 #include "render/view_texturing.h"
-#include "solver/landmark_body.h"
 #include "solver/target_fit.h"
-#include "solver/types.h"
 
 namespace doppel::render {
 namespace {
@@ -47,52 +38,6 @@ const body::BodyModel& model() {
   return m;
 }
 
-// A hue per body part under a 4 cm checker laid out on the rest surface in 3D.
-cv::Mat3b body_texture() {
-  const UvAtlas atlas = UvAtlas::build(model().mesh(), kTextureSize);
-  const std::vector<BodyPart> parts = triangle_parts(model());
-  const body::ShapedBody rest = model().shape();
-  cv::Mat3b hsv(kTextureSize, kTextureSize, cv::Vec3b(0, 0, 128));
-  for (int y = 0; y < kTextureSize; ++y)
-    for (int x = 0; x < kTextureSize; ++x) {
-      const int t = atlas.triangle(y, x);
-      if (t < 0) continue;
-      const auto& tri = model().mesh().triangles[t];
-      const cv::Vec2f b = atlas.barycentric(y, x);
-      const Eigen::Vector3d p = (1 - b[0] - b[1]) * rest.vertices[tri[0]] + b[0] * rest.vertices[tri[1]] +
-                                b[1] * rest.vertices[tri[2]];
-      const int cell = static_cast<int>(std::floor(p.x() / 0.04) + std::floor(p.y() / 0.04) + std::floor(p.z() / 0.04));
-      hsv(y, x) = cv::Vec3b(static_cast<uchar>(static_cast<int>(parts[t]) * 180 / kBodyPartCount), 200,
-                            (cell & 1) ? 240 : 90);
-    }
-  cv::Mat3b bgr;
-  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
-  return bgr;
-}
-
-PoseLandmarks synthetic_landmarks(const body::ShapedBody& body, const body::Pose& pose, const Camera& camera,
-                                  std::mt19937& rng) {
-  static const std::vector<body::Landmark> set = body::landmarks(model(), body::LandmarkSet::blazepose33);
-  const solver::LandmarkBody lb(model(), set, body.beta);
-  std::array<body::Vec3<double>, pose_landmark_count> p;
-  lb.landmarks(pose.data(), p.data());
-  std::normal_distribution<double> pixel(0, 1.5), world(0, 0.005);
-  const Eigen::Vector3d hips =
-      solver::camera_from_motion() * (0.5 * (p[solver::kLeftHipLandmark] + p[solver::kRightHipLandmark]));
-  PoseLandmarks out;
-  out.present = true;
-  out.presence = 1;
-  for (int i = 0; i < pose_landmark_count; ++i) {
-    const Eigen::Vector3d c = solver::camera_from_motion() * p[i];
-    Eigen::Vector2d uv;
-    camera.project(c.data(), uv.data());
-    out.landmarks[i] = {float(uv.x() + pixel(rng)), float(uv.y() + pixel(rng)), 0, 1, 1};
-    const Eigen::Vector3d w = c - hips;
-    out.world[i] = cv::Point3f(float(w.x() + world(rng)), float(w.y() + world(rng)), float(w.z() + world(rng)));
-  }
-  return out;
-}
-
 // What build-target has once detection is done: per view the photo, its mask and its landmarks.
 struct Photos {
   std::vector<cv::Mat> images, masks;
@@ -101,30 +46,17 @@ struct Photos {
 
 Photos photograph(const Camera& camera) {
   const body::ShapedBody truth = model().shape(body::parse_shape(model().shapes(), "gender=0,height=0.4,weight=0.6"));
-  TargetModel painted;
-  painted.shape = truth.beta;
-  painted.stature = truth.stature;
-  painted.rest_vertices = truth.vertices;
-  painted.median_texture = body_texture();
+  const TargetModel painted = eval::synthetic_target(truth, eval::synthetic_texture(model(), kTextureSize));
   const ViewTexturer painter(model(), painted);
-  RayCaster caster(model().mesh().triangles, static_cast<int>(truth.vertices.size()), 2);
   std::mt19937 rng(3);
   Photos out;
   for (int k = 0; k < kViews; ++k) {
-    body::Pose pose = body::Pose::Zero();
-    pose[1] = k * 2 * M_PI / kViews;
-    pose.tail<3>() = Eigen::Vector3d(0, -0.85, -3.5);
-    caster.update(pose_in_camera(model(), truth, pose, solver::camera_from_motion()).vertices);
-    HitBuffer hits;
-    caster.cast(camera, hits);
-    cv::Mat layer(camera.height, camera.width, CV_8UC4), image, mask;
-    painter.shade(hits, pose, solver::camera_from_motion(), layer);
-    composite(layer, cv::Mat::zeros(camera.height, camera.width, CV_8UC3), image);
-    cv::extractChannel(layer, mask, 3);
-    cv::threshold(mask, mask, 127, 255, cv::THRESH_BINARY);
-    out.images.push_back(image);
-    out.masks.push_back(mask);
-    out.inputs.push_back({camera, synthetic_landmarks(truth, pose, camera, rng), mask, "view " + std::to_string(k)});
+    const body::Pose pose = eval::turned_pose(360.0 * k / kViews, 3.5);
+    const eval::SyntheticPhoto photo = eval::render_target(model(), painted, pose, painter, camera, 2);
+    out.images.push_back(photo.image);
+    out.masks.push_back(photo.mask);
+    out.inputs.push_back(
+        {camera, eval::noisy_landmarks(model(), truth, pose, camera, rng), photo.mask, "view " + std::to_string(k)});
   }
   return out;
 }

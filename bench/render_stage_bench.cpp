@@ -17,8 +17,8 @@
 
 #include "body/body_model.h"
 #include "core/frame_packet.h"
+#include "eval/synthetic_target.h"
 #include "render/body_overlay.h"
-#include "render/body_parts.h"
 #include "render/compositing.h"
 #include "render/render_stage.h"
 #include "render/texture_baking.h"
@@ -38,63 +38,14 @@ const body::BodyModel& model() {
   return m;
 }
 
-// A hue per body part under a 4 cm checker laid out on the rest surface in 3D.
-cv::Mat3b body_texture() {
-  const UvAtlas atlas = UvAtlas::build(model().mesh(), kTextureSize);
-  const std::vector<BodyPart> parts = triangle_parts(model());
-  const body::ShapedBody rest = model().shape();
-  cv::Mat3b hsv(kTextureSize, kTextureSize, cv::Vec3b(0, 0, 128));
-  for (int y = 0; y < kTextureSize; ++y)
-    for (int x = 0; x < kTextureSize; ++x) {
-      const int t = atlas.triangle(y, x);
-      if (t < 0) continue;
-      const auto& tri = model().mesh().triangles[t];
-      const cv::Vec2f b = atlas.barycentric(y, x);
-      const Eigen::Vector3d p = (1 - b[0] - b[1]) * rest.vertices[tri[0]] + b[0] * rest.vertices[tri[1]] +
-                                b[1] * rest.vertices[tri[2]];
-      const int cell = static_cast<int>(std::floor(p.x() / 0.04) + std::floor(p.y() / 0.04) + std::floor(p.z() / 0.04));
-      hsv(y, x) = cv::Vec3b(static_cast<uchar>(static_cast<int>(parts[t]) * 180 / kBodyPartCount), 200,
-                            (cell & 1) ? 240 : 90);
-    }
-  cv::Mat3b bgr;
-  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
-  return bgr;
-}
-
 // The textured body photographed in the A-pose from 8 yaws, 3 m away at 640×480, and baked.
 const TargetModel& target() {
   static const TargetModel built = [] {
-    const body::ShapedBody rest = model().shape();
-    TargetModel truth;
-    truth.name = "synthetic";
-    truth.shape = rest.beta;
-    truth.stature = rest.stature;
-    truth.rest_vertices = rest.vertices;
-    truth.median_texture = body_texture();
+    const TargetModel truth = eval::synthetic_target(model().shape(), eval::synthetic_texture(model(), kTextureSize));
     const ViewTexturer painter(model(), truth);
     const Camera camera = Camera::from_fov(640, 480, 60);
-    RayCaster caster(model().mesh().triangles, static_cast<int>(rest.vertices.size()), 2);
     TargetModel target = truth;
-    for (int k = 0; k < 8; ++k) {
-      body::Pose pose = body::Pose::Zero();
-      pose[1] = k * M_PI / 4;
-      pose.tail<3>() = Eigen::Vector3d(0, -0.85, -3);
-      caster.update(pose_in_camera(model(), rest, pose, view_camera_from_motion()).vertices);
-      HitBuffer hits;
-      caster.cast(camera, hits);
-      cv::Mat layer(camera.height, camera.width, CV_8UC4);
-      painter.shade(hits, pose, view_camera_from_motion(), layer);
-      TargetView view;
-      view.source = "yaw " + std::to_string(45 * k);
-      cv::Mat black = cv::Mat::zeros(camera.height, camera.width, CV_8UC3);
-      composite(layer, black, view.image);
-      cv::extractChannel(layer, view.mask, 3);
-      cv::threshold(view.mask, view.mask, 127, 255, cv::THRESH_BINARY);
-      view.camera = camera;
-      view.pose = pose;
-      view.yaw_degrees = 45 * k;
-      target.views.push_back(std::move(view));
-    }
+    for (int k = 0; k < 8; ++k) target.views.push_back(eval::photographed(model(), truth, 45 * k, painter, camera));
     const BakeOptions bake{.texture_size = kTextureSize};
     for (TargetView& view : target.views) bake_view(model(), target, view, bake);
     target.warnings = bake_median_texture(model(), target, bake);

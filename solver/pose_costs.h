@@ -27,9 +27,41 @@ void soft_l1(T* e) {
   for (int i = 0; i < N; ++i) e[i] *= scale;
 }
 
-// Per landmark: its reprojection error (2, in units of `pixel_sigma`) and the error of its
-// hip-centred position against the world landmark (3, in units of `world_sigma`), each weighted
-// by the landmark's visibility and robustified.
+// Per landmark of `p` (the posed landmarks in the motion frame): its reprojection error (2, in
+// units of `pixel_sigma`) and the error of its hip-centred position against the world landmark
+// (3, in units of `world_sigma`), each weighted by the landmark's visibility and robustified.
+template <class T>
+void landmark_residuals(const std::array<body::Vec3<T>, pose_landmark_count>& p, const Camera& camera,
+                        const Observation& observation, double pixel_sigma, double world_sigma, T* residuals) {
+  const body::Vec3<T> hips = T(0.5) * (p[kLeftHipLandmark] + p[kRightHipLandmark]);
+  for (int i = 0; i < pose_landmark_count; ++i) {
+    T* r = residuals + 5 * i;
+    const double w = observation.weight[i];
+    if (w <= 0) {
+      for (int k = 0; k < 5; ++k) r[k] = T(0);
+      continue;
+    }
+    const T sw(std::sqrt(w));
+    // Camera frame = M turned 180° about x. A point at or behind the camera is pulled forward
+    // rather than projected through the singularity.
+    const body::Vec3<T> c(p[i].x(), -p[i].y(), -p[i].z());
+    const T z = c.z() > T(0.05) ? c.z() : T(0.05);
+    const T cz[3] = {c.x(), c.y(), z};
+    T uv[2];
+    camera.project(cz, uv);
+    r[0] = sw * (uv[0] - T(observation.pixels[i].x())) / T(pixel_sigma);
+    r[1] = sw * (uv[1] - T(observation.pixels[i].y())) / T(pixel_sigma);
+    soft_l1<T, 2>(r);
+    const body::Vec3<T> d = p[i] - hips;
+    const Eigen::Vector3d& o = observation.world[i];
+    r[2] = sw * (d.x() - T(o.x())) / T(world_sigma);
+    r[3] = sw * (-d.y() - T(o.y())) / T(world_sigma);
+    r[4] = sw * (-d.z() - T(o.z())) / T(world_sigma);
+    soft_l1<T, 3>(r + 2);
+  }
+}
+
+// The landmark residuals of a pose of a body of fixed shape.
 struct LandmarkCost {
   static constexpr int kResiduals = 5 * pose_landmark_count;
 
@@ -42,32 +74,7 @@ struct LandmarkCost {
   bool operator()(const T* pose, T* residuals) const {
     std::array<body::Vec3<T>, pose_landmark_count> p;
     body.landmarks(pose, p.data());
-    const body::Vec3<T> hips = T(0.5) * (p[kLeftHipLandmark] + p[kRightHipLandmark]);
-    for (int i = 0; i < pose_landmark_count; ++i) {
-      T* r = residuals + 5 * i;
-      const double w = observation.weight[i];
-      if (w <= 0) {
-        for (int k = 0; k < 5; ++k) r[k] = T(0);
-        continue;
-      }
-      const T sw(std::sqrt(w));
-      // Camera frame = M turned 180° about x. A point at or behind the camera is pulled forward
-      // rather than projected through the singularity.
-      const body::Vec3<T> c(p[i].x(), -p[i].y(), -p[i].z());
-      const T z = c.z() > T(0.05) ? c.z() : T(0.05);
-      const T cz[3] = {c.x(), c.y(), z};
-      T uv[2];
-      camera.project(cz, uv);
-      r[0] = sw * (uv[0] - T(observation.pixels[i].x())) / T(pixel_sigma);
-      r[1] = sw * (uv[1] - T(observation.pixels[i].y())) / T(pixel_sigma);
-      soft_l1<T, 2>(r);
-      const body::Vec3<T> d = p[i] - hips;
-      const Eigen::Vector3d& o = observation.world[i];
-      r[2] = sw * (d.x() - T(o.x())) / T(world_sigma);
-      r[3] = sw * (-d.y() - T(o.y())) / T(world_sigma);
-      r[4] = sw * (-d.z() - T(o.z())) / T(world_sigma);
-      soft_l1<T, 3>(r + 2);
-    }
+    landmark_residuals(p, camera, observation, pixel_sigma, world_sigma, residuals);
     return true;
   }
 };

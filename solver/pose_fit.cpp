@@ -31,17 +31,6 @@ constexpr std::array<double, kJointCount> kRestPull = {
 
 constexpr double kTemporalTranslation = 3.0;  // per metre, relative to the per-radian pull
 
-// Image extent of the used landmarks (the diagonal of their bounding box), pixels.
-double image_extent(const Observation& o) {
-  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-  for (int i = 0; i < pose_landmark_count; ++i)
-    if (o.weight[i] > 0) {
-      lo = lo.cwiseMin(o.pixels[i]);
-      hi = hi.cwiseMax(o.pixels[i]);
-    }
-  return std::max(1.0, (hi - lo).norm());
-}
-
 HingeCost make_hinges(const ShapedBody& s, double weight) {
   HingeCost cost{{}, weight};
   int h = 0;
@@ -62,6 +51,16 @@ ceres::CostFunction* diagonal_prior(const Pose& centre, const Eigen::VectorXd& w
 }
 
 }  // namespace
+
+double image_extent(const Observation& o) {
+  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+  for (int i = 0; i < pose_landmark_count; ++i)
+    if (o.weight[i] > 0) {
+      lo = lo.cwiseMin(o.pixels[i]);
+      hi = hi.cwiseMax(o.pixels[i]);
+    }
+  return std::max(1.0, (hi - lo).norm());
+}
 
 PoseFitter::PoseFitter(const BodyModel& model, const Camera& camera, const PoseFitOptions& options)
     : model_(model), camera_(camera), options_(options), landmarks_(landmarks(model, LandmarkSet::blazepose33)) {

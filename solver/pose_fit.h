@@ -24,6 +24,10 @@ struct PoseFitOptions {
   int max_iterations = 10;
 };
 
+// Image extent of the used landmarks (the diagonal of their bounding box, at least 1), pixels: the
+// scale pixel_sigma is a fraction of.
+double image_extent(const Observation& o);
+
 struct PoseFitResult {
   bool ok = false;            // a usable solution
   body::Pose pose = body::Pose::Zero();

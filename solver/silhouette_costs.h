@@ -298,28 +298,7 @@ struct ViewCost {
     std::array<body::Vec3<T>, pose_landmark_count> p;
     poser.posed(beta, pose, contour, v.data(), landmarks, p.data());
 
-    const body::Vec3<T> hips = T(0.5) * (p[kLeftHipLandmark] + p[kRightHipLandmark]);
-    for (int i = 0; i < pose_landmark_count; ++i) {
-      T* r = residuals + 5 * i;
-      const double w = observation.weight[i];
-      if (w <= 0) {
-        for (int k = 0; k < 5; ++k) r[k] = T(0);
-        continue;
-      }
-      const T sw(std::sqrt(w));
-      const body::Vec3<T> c = to_camera(p[i]);
-      T uv[2];
-      camera.project(c.data(), uv);
-      r[0] = sw * (uv[0] - T(observation.pixels[i].x())) / T(pixel_sigma);
-      r[1] = sw * (uv[1] - T(observation.pixels[i].y())) / T(pixel_sigma);
-      soft_l1<T, 2>(r);
-      const body::Vec3<T> d = p[i] - hips;
-      const Eigen::Vector3d& o = observation.world[i];
-      r[2] = sw * (d.x() - T(o.x())) / T(world_sigma);
-      r[3] = sw * (-d.y() - T(o.y())) / T(world_sigma);
-      r[4] = sw * (-d.z() - T(o.z())) / T(world_sigma);
-      soft_l1<T, 3>(r + 2);
-    }
+    landmark_residuals(p, camera, observation, pixel_sigma, world_sigma, residuals);
 
     T* r = residuals + 5 * pose_landmark_count;
     std::vector<std::array<T, 2>> uv(contour.size());

@@ -128,16 +128,6 @@ cv::Mat1f outline_distance(const cv::Mat1b& outline) {
   return d;
 }
 
-double landmark_extent(const Observation& o) {
-  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-  for (int i = 0; i < pose_landmark_count; ++i)
-    if (o.weight[i] > 0) {
-      lo = lo.cwiseMin(o.pixels[i]);
-      hi = hi.cwiseMax(o.pixels[i]);
-    }
-  return std::max(1.0, (hi - lo).norm());
-}
-
 double reprojection_rms(const ShapedPoser& poser, const std::vector<body::Landmark>& landmarks,
                         const Eigen::VectorXd& beta, const Pose& pose, const Camera& camera, const Observation& o) {
   std::array<body::Vec3<double>, pose_landmark_count> p;
@@ -228,7 +218,7 @@ TargetFitResult fit_target(const body::BodyModel& model, const std::vector<Targe
       const SilhouetteView& sv = silhouettes[k];
       const BodySilhouette body = render_silhouette(model, shaped, poses[k], sv, options.contour_points);
       ViewCost cost{poser, landmarks, views[k].camera, observations[k],
-                                options.pixel_sigma * landmark_extent(observations[k]), options.world_sigma,
+                                options.pixel_sigma * image_extent(observations[k]), options.world_sigma,
                                 sv.camera, *fields[k], {}, {}, options.silhouette_sigma_px, 0, 0};
       for (const auto& c : body.contour) cost.contour.push_back(c.vertex);
       // Mask outline points to their nearest body contour vertex; far ones are another part's.

@@ -23,6 +23,8 @@ foreach(folder core io detect body solver render eval stream apps)
   # `make tsan` runs under TSan.
   gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${folder})
 endforeach()
-# Rendering is judged by eval's image metrics (SSIM of re-rendered views).
+# Rendering is judged by eval's image metrics (SSIM of re-rendered views); both render and the
+# target fit are tested on eval's synthetic textured target.
 target_link_libraries(test_render PRIVATE doppel::eval)
+target_link_libraries(test_solver PRIVATE doppel::eval)
 

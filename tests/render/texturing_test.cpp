@@ -4,18 +4,25 @@
 #include <numeric>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
+#include "../body/model.h"
 #include "core/error.h"
 #include "eval/image_metrics.h"
+#include "eval/synthetic_target.h"
+#include "render/body_overlay.h"
 #include "render/body_parts.h"
+#include "render/hit_buffer.h"
+#include "render/ray_caster.h"
 #include "render/texture_baking.h"
 #include "render/view_texturing.h"
-#include "textured_body.h"
 
 namespace doppel::render {
 namespace {
 
-using doppel::testing::texturing_model;
+using doppel::testing::body_model;
+
+const Camera kCamera = Camera::from_fov(640, 480, 60);
 
 constexpr int kTextureSize = 512;
 
@@ -26,8 +33,8 @@ std::array<int, kBodyPartCount> part_counts(const std::vector<BodyPart>& parts) 
 }
 
 TEST(BodyParts, EveryTriangleHasAPartAndEveryPartHasTriangles) {
-  const auto parts = triangle_parts(texturing_model());
-  ASSERT_EQ(parts.size(), texturing_model().mesh().triangles.size());
+  const auto parts = triangle_parts(body_model());
+  ASSERT_EQ(parts.size(), body_model().mesh().triangles.size());
   const auto counts = part_counts(parts);
   for (int p = 0; p < kBodyPartCount; ++p) {
     std::printf("%-16s %6d triangles\n", body_part_name(static_cast<BodyPart>(p)), counts[p]);
@@ -36,7 +43,7 @@ TEST(BodyParts, EveryTriangleHasAPartAndEveryPartHasTriangles) {
 }
 
 TEST(BodyParts, LeftAndRightMirror) {
-  const auto counts = part_counts(triangle_parts(texturing_model()));
+  const auto counts = part_counts(triangle_parts(body_model()));
   const std::array<std::pair<BodyPart, BodyPart>, 6> pairs = {{
       {BodyPart::left_upper_arm, BodyPart::right_upper_arm},
       {BodyPart::left_lower_arm, BodyPart::right_lower_arm},
@@ -53,7 +60,7 @@ TEST(BodyParts, LeftAndRightMirror) {
 
 // The body frame's x points to the body's left: left parts lie at x > 0.
 TEST(BodyParts, PartsLieWhereTheirJointsAre) {
-  const body::BodyModel& model = texturing_model();
+  const body::BodyModel& model = body_model();
   const body::ShapedBody rest = model.shape();
   const auto parts = triangle_parts(model);
   const auto& triangles = model.mesh().triangles;
@@ -75,7 +82,7 @@ TEST(BodyParts, PartsLieWhereTheirJointsAre) {
 
 // Each part is essentially one piece: its largest edge-connected component holds almost all of it.
 TEST(BodyParts, PartsAreContiguous) {
-  const body::BodyModel& model = texturing_model();
+  const body::BodyModel& model = body_model();
   const auto parts = triangle_parts(model);
   const auto& triangles = model.mesh().triangles;
   std::vector<int> parent(triangles.size());
@@ -113,9 +120,9 @@ struct Turnaround {
 };
 
 TargetModel baked_target(const std::vector<double>& yaws, const TargetModel& truth_target, const ViewTexturer& truth) {
-  const body::BodyModel& model = texturing_model();
-  TargetModel target = testing::synthetic_target(model, cv::Mat3b());
-  for (double yaw : yaws) target.views.push_back(testing::photographed(model, truth_target, yaw, truth));
+  const body::BodyModel& model = body_model();
+  TargetModel target = eval::synthetic_target(model.shape(), cv::Mat3b());
+  for (double yaw : yaws) target.views.push_back(eval::photographed(model, truth_target, yaw, truth, kCamera));
   const BakeOptions options{.texture_size = kTextureSize};
   for (auto& view : target.views) bake_view(model, target, view, options);
   target.warnings = bake_median_texture(model, target, options);
@@ -124,8 +131,8 @@ TargetModel baked_target(const std::vector<double>& yaws, const TargetModel& tru
 
 const Turnaround& turnaround() {
   static const Turnaround scene = [] {
-    const body::BodyModel& model = texturing_model();
-    TargetModel truth_target = testing::synthetic_target(model, testing::synthetic_texture(model, kTextureSize));
+    const body::BodyModel& model = body_model();
+    TargetModel truth_target = eval::synthetic_target(model.shape(), eval::synthetic_texture(model, kTextureSize));
     ViewTexturer truth(model, truth_target);
     TargetModel target = baked_target({0, 45, 90, 135, 180, 225, 270, 315}, truth_target, truth);
     ViewTexturer texturer(model, target);
@@ -180,9 +187,9 @@ TEST(Texturing, TurnaroundSeesAlmostEverythingAndItsMedianIsTheTexture) {
 }
 
 double ssim_against_truth(const Turnaround& s, double yaw, const ViewTexturer& texturer) {
-  const body::BodyModel& model = texturing_model();
-  const auto truth = testing::render_view(model, s.truth_target, testing::turned_pose(yaw), s.truth);
-  const auto ours = testing::render_view(model, s.target, testing::turned_pose(yaw), texturer);
+  const body::BodyModel& model = body_model();
+  const auto truth = eval::render_target(model, s.truth_target, eval::turned_pose(yaw), s.truth, kCamera);
+  const auto ours = eval::render_target(model, s.target, eval::turned_pose(yaw), texturer, kCamera);
   return eval::ssim(ours.image, truth.image, truth.mask);
 }
 
@@ -190,7 +197,7 @@ TEST(Texturing, ReRenderedReferenceViewsMatchTheirPhotos) {
   const Turnaround& s = turnaround();
   for (int k : {0, 3}) {
     const TargetView& view = s.target.views[k];
-    const auto ours = testing::render_view(texturing_model(), s.target, body::Pose(view.pose), s.texturer);
+    const auto ours = eval::render_target(body_model(), s.target, body::Pose(view.pose), s.texturer, kCamera);
     const double score = eval::ssim(ours.image, view.image, view.mask);
     std::printf("yaw %.0f re-rendered: SSIM %.4f\n", view.yaw_degrees, score);
     EXPECT_GE(score, 0.9) << view.source;
@@ -199,7 +206,7 @@ TEST(Texturing, ReRenderedReferenceViewsMatchTheirPhotos) {
 
 TEST(Texturing, NovelViewBetweenTwoReferenceViews) {
   const Turnaround& s = turnaround();
-  const ViewTexturer median_only(texturing_model(), s.target, {.view_selection = false});
+  const ViewTexturer median_only(body_model(), s.target, {.view_selection = false});
   const double ours = ssim_against_truth(s, 22.5, s.texturer);
   const double ablation = ssim_against_truth(s, 22.5, median_only);
   std::printf("yaw 22.5 novel view: SSIM %.4f with view selection, %.4f median texture only\n", ours, ablation);
@@ -209,13 +216,13 @@ TEST(Texturing, NovelViewBetweenTwoReferenceViews) {
 
 TEST(Texturing, LayerHoldsColourWhereCoveredAndNothingElse) {
   const Turnaround& s = turnaround();
-  const body::BodyModel& model = texturing_model();
-  const body::Pose pose = testing::turned_pose(60);
+  const body::BodyModel& model = body_model();
+  const body::Pose pose = eval::turned_pose(60);
   RayCaster caster(model.mesh().triangles, static_cast<int>(model.mesh().vertices.size()), 1);
   caster.update(pose_in_camera(model, target_shaped_body(model, s.target), pose, view_camera_from_motion()).vertices);
   HitBuffer hits;
-  caster.cast(testing::texturing_camera(), hits);
-  cv::Mat bgra(testing::texturing_camera().height, testing::texturing_camera().width, CV_8UC3, cv::Scalar::all(99));
+  caster.cast(kCamera, hits);
+  cv::Mat bgra(kCamera.height, kCamera.width, CV_8UC3, cv::Scalar::all(99));
   s.texturer.shade(hits, pose, view_camera_from_motion(), bgra);
   ASSERT_EQ(bgra.type(), CV_8UC4);
   int covered = 0, dark = 0, wrong = 0;
@@ -256,7 +263,7 @@ TEST(Texturing, SummariesSayFromWhereEachViewSawEachPart) {
 
 TEST(Texturing, SingleFrontViewWarnsOfTheBackAndTheMedianFillsIt) {
   const Turnaround& s = turnaround();
-  const body::BodyModel& model = texturing_model();
+  const body::BodyModel& model = body_model();
   const TargetModel target = baked_target({0}, s.truth_target, s.truth);
   for (const auto& w : target.warnings) std::printf("warning: %s\n", w.c_str());
   EXPECT_NE(std::find(target.warnings.begin(), target.warnings.end(), "the back was never seen"), target.warnings.end());
@@ -264,8 +271,8 @@ TEST(Texturing, SingleFrontViewWarnsOfTheBackAndTheMedianFillsIt) {
   // Seen from behind, the body is the median's colours everywhere: nothing black, and the torso's
   // orange (the hue of its synthetic colour) where the front showed it.
   const ViewTexturer texturer(model, target);
-  const auto back = testing::render_view(model, target, testing::turned_pose(180), texturer);
-  const auto truth = testing::render_view(model, s.truth_target, testing::turned_pose(180), s.truth);
+  const auto back = eval::render_target(model, target, eval::turned_pose(180), texturer, kCamera);
+  const auto truth = eval::render_target(model, s.truth_target, eval::turned_pose(180), s.truth, kCamera);
   int covered = 0, dark = 0;
   for (int y = 0; y < back.image.rows; ++y)
     for (int x = 0; x < back.image.cols; ++x) {
@@ -286,7 +293,7 @@ TEST(Texturing, SingleFrontViewWarnsOfTheBackAndTheMedianFillsIt) {
 
 TEST(Texturing, RejectsInconsistentInput) {
   const Turnaround& s = turnaround();
-  const body::BodyModel& model = texturing_model();
+  const body::BodyModel& model = body_model();
   const TextureBaker baker(model, s.target, {.texture_size = 64});
   TargetView view = s.target.views[0];
   view.mask = cv::Mat1b(10, 10, uchar(255));
@@ -305,7 +312,7 @@ TEST(Texturing, RejectsInconsistentInput) {
   EXPECT_THROW(ViewTexturer(model, broken), InputError);
 
   cv::Mat empty;
-  EXPECT_THROW(s.texturer.shade(HitBuffer{}, testing::turned_pose(0), view_camera_from_motion(), empty), UsageError);
+  EXPECT_THROW(s.texturer.shade(HitBuffer{}, eval::turned_pose(0), view_camera_from_motion(), empty), UsageError);
 }
 
 }  // namespace

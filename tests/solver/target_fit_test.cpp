@@ -16,9 +16,9 @@
 #include "body/raster.h"
 #include "body/shape_spec.h"
 #include "core/error.h"
+#include "eval/synthetic_target.h"
 #include "retarget_scene.h"
 #include "solver/contour_deformation.h"
-#include "solver/landmark_body.h"
 #include "solver/motion_smoothing.h"
 #include "solver/silhouette_costs.h"
 #include "solver/types.h"
@@ -36,24 +36,6 @@ struct Scene {
   std::vector<TargetViewInput> views;
 };
 
-// Arms lowered to 45° below the horizontal, the body turned `yaw` about the vertical, its pelvis
-// kDistance in front of the camera and its soles kCameraHeight below it.
-body::Pose a_pose(const body::ShapedBody& s, double yaw_degrees) {
-  body::Pose pose = body::Pose::Zero();
-  for (int side : {0, 1}) {
-    const int shoulder = side == 0 ? body::left_shoulder : body::right_shoulder;
-    const int wrist = side == 0 ? body::left_wrist : body::right_wrist;
-    const Eigen::Vector3d arm = s.joints[wrist] - s.joints[shoulder];
-    const double elevation = std::atan2(arm.y(), std::abs(arm.x()));
-    const double down = -M_PI / 4 - elevation;  // about +z: the left arm (+x) turns up for positive angles
-    pose[3 * shoulder + 2] = side == 0 ? down : -down;
-  }
-  pose.segment<3>(0) = Eigen::Vector3d(0, yaw_degrees * M_PI / 180, 0);
-  const Eigen::Vector3d root = s.joints[body::pelvis];
-  pose.tail<3>() = Eigen::Vector3d(-root.x(), -kCameraHeight, -kDistance - root.z());
-  return pose;
-}
-
 cv::Mat1b render_mask(const body::BodyModel& m, const body::ShapedBody& s, const body::Pose& pose, const Camera& camera) {
   std::vector<Eigen::Vector3d> v = body::pose_mesh(m, s, pose);
   body::TriangleRaster raster(cv::Rect(0, 0, camera.width, camera.height));
@@ -70,28 +52,6 @@ cv::Mat1b render_mask(const body::BodyModel& m, const body::ShapedBody& s, const
   return raster.ids() >= 0;
 }
 
-PoseLandmarks synthetic_landmarks(const body::BodyModel& m, const body::ShapedBody& s, const body::Pose& pose,
-                                  const Camera& camera, std::mt19937& rng) {
-  static const std::vector<body::Landmark> set = body::landmarks(m, body::LandmarkSet::blazepose33);
-  const LandmarkBody lb(m, set, s.beta);
-  std::array<body::Vec3<double>, pose_landmark_count> p;
-  lb.landmarks(pose.data(), p.data());
-  std::normal_distribution<double> pixel(0, 1.5), world(0, 0.005);
-  const Eigen::Vector3d hips = camera_from_motion() * (0.5 * (p[kLeftHipLandmark] + p[kRightHipLandmark]));
-  PoseLandmarks out;
-  out.present = true;
-  out.presence = 1;
-  for (int i = 0; i < pose_landmark_count; ++i) {
-    const Eigen::Vector3d c = camera_from_motion() * p[i];
-    Eigen::Vector2d uv;
-    camera.project(c.data(), uv.data());
-    out.landmarks[i] = {float(uv.x() + pixel(rng)), float(uv.y() + pixel(rng)), 0, 1, 1};
-    const Eigen::Vector3d w = c - hips;
-    out.world[i] = cv::Point3f(float(w.x() + world(rng)), float(w.y() + world(rng)), float(w.z() + world(rng)));
-  }
-  return out;
-}
-
 Scene make_scene(const std::string& shape, const std::vector<double>& yaws) {
   const body::BodyModel& m = body_model();
   Scene scene;
@@ -99,9 +59,9 @@ Scene make_scene(const std::string& shape, const std::vector<double>& yaws) {
   const Camera camera = Camera::from_fov(1280, 720, 60);
   std::mt19937 rng(7);
   for (double yaw : yaws) {
-    const body::Pose pose = a_pose(scene.body, yaw);
+    const body::Pose pose = eval::a_pose(scene.body, {.distance = kDistance, .camera_height = kCameraHeight, .yaw_degrees = yaw});
     scene.poses.push_back(pose);
-    TargetViewInput view{camera, synthetic_landmarks(m, scene.body, pose, camera, rng),
+    TargetViewInput view{camera, eval::noisy_landmarks(m, scene.body, pose, camera, rng),
                          render_mask(m, scene.body, pose, camera), fmt::format("yaw {}", yaw)};
     scene.views.push_back(std::move(view));
   }

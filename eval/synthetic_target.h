@@ -1,0 +1,60 @@
+// A synthetic target of known truth, for the tests and benchmarks of build-target and rendering
+// (and the paired benchmark to come): the real body model wearing a procedural texture (a hue per
+// body part under a 4 cm checker laid out on the rest surface in 3D, so that it runs on across UV
+// seams), posed in front of a known camera, ray cast and shaded by the plain UV-texture path of
+// ViewTexturer; and the BlazePose landmarks Detect would report for it, with noise.
+#pragma once
+
+#include <random>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "body/body_model.h"
+#include "core/camera.h"
+#include "core/pose_landmarks.h"
+#include "core/target_model.h"
+#include "eval/landmark_synthesis.h"
+#include "render/view_texturing.h"
+
+namespace doppel::eval {
+
+// Per texel of the model's UV atlas of `size`², the colour of its rest surface point; the gutters
+// take their nearest island's colour.
+cv::Mat3b synthetic_texture(const body::BodyModel& model, int size);
+
+// A target of `body`'s shape (its β, stature and rest vertices) wearing `texture`, without views.
+TargetModel synthetic_target(const body::ShapedBody& body, const cv::Mat3b& texture);
+
+// The rest pose turned by `yaw_degrees` about the vertical (0 faces the camera), the root moved
+// `distance` metres ahead of the camera and 0.85 m down, in the motion frame (solver/types.h).
+body::Pose turned_pose(double yaw_degrees, double distance = 3);
+
+// `body`'s arms lowered to 45° below the horizontal, turned by staging.yaw_degrees, its pelvis
+// staging.distance straight ahead and its soles staging.camera_height below the camera.
+body::Pose a_pose(const body::ShapedBody& body, const Staging& staging);
+
+struct SyntheticPhoto {
+  cv::Mat3b image;  // the layer composited over black
+  cv::Mat1b mask;   // coverage ≥ ½
+  cv::Mat bgra;     // the layer as shaded (colour, alpha = coverage)
+};
+
+// `target` posed by `pose` seen by `camera`, ray cast on `threads` threads and shaded by `texturer`.
+SyntheticPhoto render_target(const body::BodyModel& model, const TargetModel& target, const body::Pose& pose,
+                             const render::ViewTexturer& texturer, const Camera& camera, int threads = 1);
+
+// A reference view of `target` as a photo of it would be: its render by `texturer` with the body
+// turned by `yaw_degrees` (turned_pose), its mask, camera and true pose.
+TargetView photographed(const body::BodyModel& model, const TargetModel& target, double yaw_degrees,
+                        const render::ViewTexturer& texturer, const Camera& camera);
+
+// Detect's output for `body` posed by `pose` and seen by `camera`: the BlazePose-33 landmarks
+// projected with Gaussian noise of `pixel_sigma` px, and the world landmarks (camera axes, metres,
+// about the hips' midpoint) with `world_sigma` m; all present and visible. Draws from `rng` in
+// landmark order (x, y, then world x, y, z).
+PoseLandmarks noisy_landmarks(const body::BodyModel& model, const body::ShapedBody& body, const body::Pose& pose,
+                              const Camera& camera, std::mt19937& rng, double pixel_sigma = 1.5,
+                              double world_sigma = 0.005);
+
+}  // namespace doppel::eval
