@@ -9,7 +9,7 @@ cache="${DOPPEL_CACHE:-$here/.cache}"
 
 debian_packages=(
   build-essential cmake ninja-build pkg-config clang libclang-rt-14-dev
-  libopencv-dev libeigen3-dev libceres-dev libembree-dev libglm-dev
+  libopencv-dev libeigen3-dev libceres-dev libembree-dev libtbb-dev libglm-dev
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libtomlplusplus-dev
   libtinygltf-dev libreaderwriterqueue-dev
   libgtest-dev libgmock-dev libbenchmark-dev
