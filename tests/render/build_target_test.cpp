@@ -96,7 +96,7 @@ double iou(const cv::Mat1b& a, const cv::Mat1b& b) {
   return cv::countNonZero(a & b) / static_cast<double>(cv::countNonZero(a | b));
 }
 
-TEST(BuildTargetSynthetic, FitRecoversTheKnownBody) {
+void fit_recovers_the_known_body() {
   const Rebuilt& s = rebuilt();
   const double truth = body_model().shape(s.truth_target.shape).stature;
   std::printf("stature %.3f m (truth %.3f)\n", s.target.stature, truth);
@@ -109,7 +109,7 @@ TEST(BuildTargetSynthetic, FitRecoversTheKnownBody) {
 // front one is held to it; the others (0.84–0.94 measured: the fitted poses' joint rotations are off
 // by up to ~0.5 rad where the landmarks leave them free, and the texturing blends in a second view
 // fitted with its own error) to 0.8, and their mean to 0.88.
-TEST(BuildTargetSynthetic, ReferenceViewsRenderAgain) {
+void reference_views_render_again() {
   const Rebuilt& s = rebuilt();
   const body::BodyModel& model = body_model();
   const ViewTexturer texturer(model, s.target);
@@ -131,7 +131,7 @@ TEST(BuildTargetSynthetic, ReferenceViewsRenderAgain) {
 // (its fitted shape and deformed surface) posed with that same true pose, SSIM over the union of the
 // silhouettes. Measured 0.57: the views were carried into UV space through the fitted poses, whose
 // errors (above) now misplace the 4 cm checker by a few pixels.
-TEST(BuildTargetSynthetic, NovelViewBetweenTwoIsClose) {
+void novel_view_between_two_is_close() {
   const Rebuilt& s = rebuilt();
   const body::BodyModel& model = body_model();
   const body::Pose pose = eval::turned_pose(22.5);
@@ -143,6 +143,22 @@ TEST(BuildTargetSynthetic, NovelViewBetweenTwoIsClose) {
               eval::ssim(truth.image, novel.image, truth.mask), iou(truth.mask, novel.mask));
   EXPECT_GE(score, 0.5);
   EXPECT_GE(iou(truth.mask, novel.mask), 0.9);
+}
+
+// One test, so that the fit, bake and round trip behind all three checks run once per ctest process.
+TEST(BuildTargetSynthetic, RebuildsTheBodyAndRendersItsViewsAgain) {
+  {
+    SCOPED_TRACE("the fit recovers the known body");
+    fit_recovers_the_known_body();
+  }
+  {
+    SCOPED_TRACE("the reference views render again");
+    reference_views_render_again();
+  }
+  {
+    SCOPED_TRACE("a novel view between two is close");
+    novel_view_between_two_is_close();
+  }
 }
 
 }  // namespace
