@@ -188,10 +188,17 @@ void CleanPlate::refill() {
     mask = mask > 0;  // a small pixel with any never-seen part is filled too
   }
   cv::Mat filled;
-  if (options_.fill == PlateFill::exemplar)
-    filled = exemplar_inpaint(image, mask, options_.exemplar_patch, options_.exemplar_search);
-  else
+  if (options_.fill == PlateFill::exemplar) {
+    // A frame covered almost wholly leaves no patch to copy from: TELEA still fills it, and the
+    // stream goes on.
+    try {
+      filled = exemplar_inpaint(image, mask, options_.exemplar_patch, options_.exemplar_search);
+    } catch (const UsageError&) {
+      cv::inpaint(image, mask, filled, options_.inpaint_radius, cv::INPAINT_TELEA);
+    }
+  } else {
     cv::inpaint(image, mask, filled, options_.inpaint_radius, cv::INPAINT_TELEA);
+  }
   cv::Mat out = fill_(roi);
   if (scale < 1)
     cv::resize(filled, out, roi.size(), 0, 0, cv::INTER_LINEAR);

@@ -174,6 +174,25 @@ TEST(CleanPlate, ThePlateIsTheMedianOfTheLastSamples) {
   }
 }
 
+// The exemplar fill needs a whole known patch to copy from; a frame that leaves none (the actor
+// fills the view) is filled by TELEA instead, and the stream goes on.
+TEST(CleanPlate, AnExemplarFillWithNothingToCopyFallsBackToTelea) {
+  CleanPlateOptions options;
+  options.fill = PlateFill::exemplar;
+  options.inpaint_height = 0;
+  options.dilate_px = 0;
+  options.bands = 1;
+  CleanPlate plate(options);
+  const cv::Mat frame = scene(120, 80);
+  cv::Mat mask(frame.size(), CV_32F, cv::Scalar(1));
+  mask(cv::Rect(0, 0, 4, 4)) = 0;  // 16 pixels seen: no 9×9 patch is whole
+  ASSERT_NO_THROW(plate.update(frame, mask));
+  EXPECT_EQ(cv::countNonZero(plate.seen()), 16);
+  // Filled from what was seen (TELEA extrapolates its gradients, so near its colours), not left black.
+  const cv::Scalar seen = cv::mean(frame(cv::Rect(0, 0, 4, 4))), filled = cv::mean(plate.plate());
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(filled[c], seen[c], 40) << "channel " << c;
+}
+
 TEST(CleanPlate, BadFramesAndMasksAreUsageErrors) {
   CleanPlate plate;
   const cv::Mat frame = scene(64, 48);
