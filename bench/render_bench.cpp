@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "body/body_model.h"
+#include "eval/synthetic_target.h"
 #include "render/body_overlay.h"
 #include "render/ray_caster.h"
 #include "solver/types.h"
@@ -24,17 +25,7 @@ const body::BodyModel& model() {
 // camera's focal length; `phase` swings the limbs so consecutive frames differ.
 std::vector<Eigen::Vector3d> walking(const Camera& camera, double fraction, double phase) {
   static const body::ShapedBody shape = model().shape();
-  const double swing = 0.5 * std::sin(phase);
-  body::Pose pose = body::Pose::Zero();
-  pose.segment<3>(3 * body::pelvis) = Eigen::Vector3d(0, 0.5, 0);
-  pose.segment<3>(3 * body::left_hip) = Eigen::Vector3d(swing, 0, 0);
-  pose.segment<3>(3 * body::right_hip) = Eigen::Vector3d(-swing, 0, 0);
-  pose.segment<3>(3 * body::left_knee) = Eigen::Vector3d(0.3 + 0.3 * swing, 0, 0);
-  pose.segment<3>(3 * body::left_shoulder) = Eigen::Vector3d(-swing, 0, 0.4);
-  pose.segment<3>(3 * body::right_shoulder) = Eigen::Vector3d(swing, 0, -0.4);
-  pose.segment<3>(3 * body::right_elbow) = Eigen::Vector3d(0, -0.6, 0);
-  const double distance = camera.fy * shape.stature / (fraction * camera.height);
-  pose.tail<3>() = Eigen::Vector3d(0, -shape.stature / 2, -distance);
+  const body::Pose pose = eval::walking_in_place(phase, shape.stature, camera, fraction);
   return pose_in_camera(model(), shape, pose, solver::camera_from_motion()).vertices;
 }
 

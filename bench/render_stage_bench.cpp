@@ -56,20 +56,7 @@ const TargetModel& target() {
 
 // Walking in place, turned a little from the camera, its height `fraction` of the frame's.
 body::Pose walking(const Camera& camera, double fraction, double phase) {
-  const double stature = model().shape().stature;
-  const double swing = 0.5 * std::sin(phase);
-  body::Pose pose = body::Pose::Zero();
-  pose.segment<3>(3 * body::pelvis) = Eigen::Vector3d(0, 0.5, 0);
-  pose.segment<3>(3 * body::left_hip) = Eigen::Vector3d(swing, 0, 0);
-  pose.segment<3>(3 * body::right_hip) = Eigen::Vector3d(-swing, 0, 0);
-  pose.segment<3>(3 * body::left_knee) = Eigen::Vector3d(0.3 + 0.3 * swing, 0, 0);
-  pose.segment<3>(3 * body::right_knee) = Eigen::Vector3d(0.3 - 0.3 * swing, 0, 0);
-  pose.segment<3>(3 * body::left_shoulder) = Eigen::Vector3d(-swing, 0, 0.4);
-  pose.segment<3>(3 * body::right_shoulder) = Eigen::Vector3d(swing, 0, -0.4);
-  pose.segment<3>(3 * body::right_elbow) = Eigen::Vector3d(0, -0.6, 0);
-  const double distance = camera.fy * stature / (fraction * camera.height);
-  pose.tail<3>() = Eigen::Vector3d(0, -stature / 2, -distance);
-  return pose;
+  return eval::walking_in_place(phase, model().shape().stature, camera, fraction);
 }
 
 struct Stream {

@@ -71,6 +71,22 @@ body::Pose turned_pose(double yaw_degrees, double distance) {
   return pose;
 }
 
+body::Pose walking_in_place(double phase, double stature, const Camera& camera, double fraction) {
+  const double swing = 0.5 * std::sin(phase);
+  body::Pose pose = body::Pose::Zero();
+  pose.segment<3>(3 * body::pelvis) = Eigen::Vector3d(0, 0.5, 0);
+  pose.segment<3>(3 * body::left_hip) = Eigen::Vector3d(swing, 0, 0);
+  pose.segment<3>(3 * body::right_hip) = Eigen::Vector3d(-swing, 0, 0);
+  pose.segment<3>(3 * body::left_knee) = Eigen::Vector3d(0.3 + 0.3 * swing, 0, 0);
+  pose.segment<3>(3 * body::right_knee) = Eigen::Vector3d(0.3 - 0.3 * swing, 0, 0);
+  pose.segment<3>(3 * body::left_shoulder) = Eigen::Vector3d(-swing, 0, 0.4);
+  pose.segment<3>(3 * body::right_shoulder) = Eigen::Vector3d(swing, 0, -0.4);
+  pose.segment<3>(3 * body::right_elbow) = Eigen::Vector3d(0, -0.6, 0);
+  const double distance = camera.fy * stature / (fraction * camera.height);
+  pose.tail<3>() = Eigen::Vector3d(0, -stature / 2, -distance);
+  return pose;
+}
+
 body::Pose a_pose(const body::ShapedBody& body, const Staging& staging) {
   body::Pose pose = body::Pose::Zero();
   for (int side : {0, 1}) {

@@ -30,6 +30,11 @@ TargetModel synthetic_target(const body::ShapedBody& body, const cv::Mat3b& text
 // `distance` metres ahead of the camera and 0.85 m down, in the motion frame (solver/types.h).
 body::Pose turned_pose(double yaw_degrees, double distance = 3);
 
+// A stride of walking in place at `phase` (radians; hips, knees and shoulders swing with its sine,
+// the right elbow bent), turned 0.5 rad from the camera, `stature` tall, framed so that it fills
+// `fraction` of `camera`'s height: for benchmarks, whose consecutive frames must differ.
+body::Pose walking_in_place(double phase, double stature, const Camera& camera, double fraction);
+
 // `body`'s arms lowered to 45° below the horizontal, turned by staging.yaw_degrees, its pelvis
 // staging.distance straight ahead and its soles staging.camera_height below the camera.
 body::Pose a_pose(const body::ShapedBody& body, const Staging& staging);
