@@ -38,11 +38,12 @@ bench: build
 
 # The test suite under AddressSanitizer + UndefinedBehaviorSanitizer. Left out: the WholeClip
 # runs of the tracker through every frame of every real clip (the same code as the short detect
-# tests, over ~1200 frames).
+# tests, over ~1200 frames), and build-target on five of the seven real photos (the same code as
+# on the other two).
 asan: setup
 	@cmake --preset asan >/dev/null
 	@cmake --build --preset asan -j $(JOBS)
-	ctest --preset asan -j $(JOBS) -E '^WholeClip\.' --no-tests=error
+	ctest --preset asan -j $(JOBS) -E '^WholeClip\.|^RealPhotos/BuildTargetPhoto\..*/iper_0(01_19|09|10|12|19)_' --no-tests=error
 
 # The pipeline (stream and end-to-end tests) under ThreadSanitizer. Left out: the whole-clip runs
 # (Conservation, WholeClip: they only repeat the threading the others exercise, at 20x the cost)
