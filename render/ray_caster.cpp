@@ -59,13 +59,13 @@ class DenormalsOff {
   unsigned saved_;
 };
 
-// Lane `i` of a packet: a primary ray from the camera centre. The direction's z is 1, so the hit
-// distance t is the hit's camera-frame z.
-void set_ray(RTCRayHit16& packet, int i, float dx, float dy) {
+// Lane `i` of a packet: a primary ray from the camera centre through image point (x, y) (continuous
+// pixel coordinates). The direction's z is 1, so the hit distance t is the hit's camera-frame z.
+void set_ray(RTCRayHit16& packet, int i, const Camera& camera, double x, double y) {
   RTCRay16& r = packet.ray;
   r.org_x[i] = r.org_y[i] = r.org_z[i] = 0;
-  r.dir_x[i] = dx;
-  r.dir_y[i] = dy;
+  r.dir_x[i] = static_cast<float>((x - camera.cx) / camera.fx);
+  r.dir_y[i] = static_cast<float>((y - camera.cy) / camera.fy);
   r.dir_z[i] = 1;
   r.tnear[i] = static_cast<float>(kNearPlane);
   r.tfar[i] = kInf;
@@ -78,6 +78,14 @@ void set_ray(RTCRayHit16& packet, int i, float dx, float dy) {
 }
 
 bool hit(const RTCRayHit16& packet, int i) { return packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID; }
+
+// Primary rays of neighbouring pixels travel together.
+RTCIntersectContext coherent_context() {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  return context;
+}
 
 }  // namespace
 
@@ -277,9 +285,7 @@ void RayCaster::Impl::trace_centres(const Camera& camera, HitBuffer& out) {
   const cv::Rect area = out.area;
   const int tiles_x = (area.width + kTile - 1) / kTile, tiles_y = (area.height + kTile - 1) / kTile;
   parallel_tiles(tiles_x * tiles_y, [&](const tbb::blocked_range<int>& range) {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    RTCIntersectContext context = coherent_context();
     alignas(64) RTCRayHit16 packet;
     alignas(64) int valid[16];
     for (int tile = range.begin(); tile != range.end(); ++tile) {
@@ -287,8 +293,7 @@ void RayCaster::Impl::trace_centres(const Camera& camera, HitBuffer& out) {
       for (int i = 0; i < 16; ++i) {
         const int r = r0 + i / kTile, c = c0 + i % kTile;
         valid[i] = r < area.height && c < area.width ? -1 : 0;
-        set_ray(packet, i, static_cast<float>((area.x + c + 0.5 - camera.cx) / camera.fx),
-                static_cast<float>((area.y + r + 0.5 - camera.cy) / camera.fy));
+        set_ray(packet, i, camera, area.x + c + 0.5, area.y + r + 0.5);
       }
       rtcIntersect16(valid, scene, &context, &packet);
       for (int i = 0; i < 16; ++i) {
@@ -313,9 +318,7 @@ void RayCaster::Impl::trace_silhouette(const Camera& camera, HitBuffer& out) {
   // By tiles, like the centres: the pixels of one packet then lie close together and their rays
   // traverse the same few BVH nodes.
   parallel_tiles(tiles_x * tiles_y, [&](const tbb::blocked_range<int>& range) {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    RTCIntersectContext context = coherent_context();
     alignas(64) RTCRayHit16 packet;
     alignas(64) int valid[16];
     std::array<cv::Point, kPixels> batch;
@@ -327,9 +330,8 @@ void RayCaster::Impl::trace_silhouette(const Camera& camera, HitBuffer& out) {
           valid[i] = k < queued ? -1 : 0;
           if (k >= queued) continue;
           const cv::Point& p = batch[k];
-          set_ray(packet, i,
-                  static_cast<float>((area.x + p.x + 0.5 + kSilhouetteSubsamples[s][0] - camera.cx) / camera.fx),
-                  static_cast<float>((area.y + p.y + 0.5 + kSilhouetteSubsamples[s][1] - camera.cy) / camera.fy));
+          set_ray(packet, i, camera, area.x + p.x + 0.5 + kSilhouetteSubsamples[s][0],
+                  area.y + p.y + 0.5 + kSilhouetteSubsamples[s][1]);
         }
       rtcIntersect16(valid, scene, &context, &packet);
       for (int k = 0; k < queued; ++k) {
