@@ -47,12 +47,12 @@ asan: setup
 
 # The pipeline (stream and end-to-end tests) under ThreadSanitizer. Left out: the whole-clip runs
 # (Conservation, WholeClip: they only repeat the threading the others exercise, at 20x the cost)
-# the commands that run no pipeline (eval-fit, retarget, build-target: one thread), and a damaged
-# target refused before any pipeline starts.
+# the commands that run no pipeline (eval-fit, retarget, build-target: one thread), and the bad
+# settings and damaged target refused before any pipeline starts.
 tsan: setup
 	@cmake --preset tsan >/dev/null
 	@cmake --build --preset tsan -j $(JOBS)
-	ctest --preset tsan -j $(JOBS) -L '^(stream|apps)$$' -E '^(Conservation|WholeClip|EvalFitCli|RetargetCli|BuildTargetCli|RealPhotos/BuildTargetPhoto)\.|^RenderRunCli\.DamagedOrMissing' --no-tests=error
+	ctest --preset tsan -j $(JOBS) -L '^(stream|apps)$$' -E '^(Conservation|WholeClip|EvalFitCli|RetargetCli|BuildTargetCli|RealPhotos/BuildTargetPhoto)\.|^RenderRunCli\.DamagedOrMissing|^FitCli\.BadFitSettings' --no-tests=error
 
 # libFuzzer on every fuzz target for FUZZ_SECONDS each (clang).
 FUZZ_SECONDS ?= 60
