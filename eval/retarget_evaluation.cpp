@@ -14,10 +14,6 @@ namespace {
 using solver::Constraint;
 using solver::ConstraintKind;
 
-struct Samples {
-  std::vector<double> direct_cm, start_cm, retarget_cm, direct_px, start_px, retarget_px;
-};
-
 Eigen::Vector2d project(const solver::RetargetView& view, const Eigen::Vector3d& p) {
   const Eigen::Vector3d c = view.camera_from_motion * p;
   Eigen::Vector2d uv;
@@ -35,87 +31,66 @@ std::pair<double, double> miss(const solver::RetargetView& view, const Constrain
   return {(q.head<2>() - q.z() * ray).norm(), (project(view, p) - c.pixel).norm()};
 }
 
-double correlation(const std::vector<double>& a, const std::vector<double>& b) {
-  const double ma = mean(a), mb = mean(b);
-  double ab = 0, aa = 0, bb = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    ab += (a[i] - ma) * (b[i] - mb);
-    aa += (a[i] - ma) * (a[i] - ma);
-    bb += (b[i] - mb) * (b[i] - mb);
-  }
-  return aa > 0 && bb > 0 ? ab / std::sqrt(aa * bb) : 0;
-}
-
 }  // namespace
 
-RetargetReport evaluate_retarget(const body::RestJoints& target_rest, const solver::RetargetView& view,
-                                 const std::vector<solver::SourceFrame>& source,
-                                 const std::vector<solver::RetargetedFrame>& result,
-                                 const std::vector<double>& solve_ms, int lookahead, const Eigen::Vector3d& up) {
-  if (result.size() != source.size()) throw std::invalid_argument("evaluate_retarget: frame counts differ");
-  RetargetReport report;
-  report.frames = static_cast<int>(source.size());
-  report.lookahead = lookahead;
-  std::map<int, Samples> groups;
-  std::vector<double> target_velocity, source_velocity, change;
-  // Planted stretches: per effector, the pin it is held at and where the target's point began.
-  struct Stretch {
-    Eigen::Vector3d pin, start;
-    double drift = 0;
-  };
-  std::map<std::string, Stretch> open;
-  std::vector<double> drifts;
-  std::optional<solver::JointPositions> previous_target;
+RetargetScorer::RetargetScorer(const body::RestJoints& target_rest, const solver::RetargetView& view, int lookahead)
+    : target_rest_(target_rest), view_(view) {
+  report_.lookahead = lookahead;
+}
 
-  for (size_t k = 0; k < source.size(); ++k) {
-    const solver::SourceFrame& s = source[k];
-    if (!s.valid) {
-      ++report.gaps;
-      previous_target.reset();
-      for (auto& [name, stretch] : open) drifts.push_back(stretch.drift);
-      open.clear();
-      continue;
-    }
-    const body::Pose& pose = result[k].target.pose;
-    const solver::JointPositions target = solver::joint_positions(target_rest, pose);
-    const solver::JointPositions direct = solver::joint_positions(target_rest, s.direct);
-    for (int j = 0; j < body::kJointCount; ++j) change.push_back((target[j] - direct[j]).norm());
-    if (previous_target && k > 0 && source[k - 1].valid)
-      for (int j = 0; j < body::kJointCount; ++j)
-        for (int a = 0; a < 3; ++a) {
-          target_velocity.push_back(target[j][a] - (*previous_target)[j][a]);
-          source_velocity.push_back(s.joints[j][a] - source[k - 1].joints[j][a]);
-        }
-    previous_target = target;
+void RetargetScorer::gap() {
+  ++report_.frames;
+  ++report_.gaps;
+  previous_.reset();
+  for (auto& [name, stretch] : open_) drifts_.push_back(stretch.drift);
+  open_.clear();
+}
 
-    std::map<std::string, Stretch> still_open;
-    for (const Constraint& c : s.constraints) {
-      const Eigen::Vector3d p = solver::effector_position(target_rest, c.effector, pose);
-      const auto [cm_direct, px_direct] = miss(view, c, solver::effector_position(target_rest, c.effector, s.direct));
-      const auto [cm_start, px_start] = miss(view, c, solver::effector_position(target_rest, c.effector, s.pose));
-      const auto [cm, px] = miss(view, c, p);
-      Samples& g = groups[c.group];
-      g.start_cm.push_back(100 * cm_start);
-      g.start_px.push_back(px_start);
-      g.direct_cm.push_back(100 * cm_direct);
-      g.retarget_cm.push_back(100 * cm);
-      g.direct_px.push_back(px_direct);
-      g.retarget_px.push_back(px);
-      if (c.group != solver::feet_3d) continue;
-      auto it = open.find(c.effector.name);
-      Stretch stretch = it != open.end() && it->second.pin == c.position ? it->second : Stretch{c.position, p, 0};
-      if (it != open.end() && it->second.pin != c.position) drifts.push_back(it->second.drift);
-      if (it != open.end()) open.erase(it);
-      const Eigen::Vector3d moved = p - stretch.start;
-      stretch.drift = std::max(stretch.drift, 100 * (moved - up.dot(moved) * up).norm());
-      still_open[c.effector.name] = stretch;
-    }
-    for (auto& [name, stretch] : open) drifts.push_back(stretch.drift);  // ended this frame
-    open = std::move(still_open);
+void RetargetScorer::add(const solver::SourceFrame& s, const solver::RetargetedFrame& result, const Eigen::Vector3d& up,
+                         std::optional<double> solve_ms) {
+  if (solve_ms) solve_ms_.push_back(*solve_ms);
+  if (!s.valid) return gap();
+  ++report_.frames;
+  const body::Pose& pose = result.target.pose;
+  const solver::JointPositions target = solver::joint_positions(target_rest_, pose);
+  const solver::JointPositions direct = solver::joint_positions(target_rest_, s.direct);
+  for (int j = 0; j < body::kJointCount; ++j) change_sum_ += (target[j] - direct[j]).norm();
+  change_count_ += body::kJointCount;
+  if (previous_)
+    for (int j = 0; j < body::kJointCount; ++j)
+      for (int a = 0; a < 3; ++a)
+        velocity_.add(target[j][a] - previous_->target[j][a], s.joints[j][a] - previous_->source[j][a]);
+  previous_ = Previous{target, s.joints};
+
+  std::map<std::string, Stretch> still_open;
+  for (const Constraint& c : s.constraints) {
+    const Eigen::Vector3d p = solver::effector_position(target_rest_, c.effector, pose);
+    const auto [cm_direct, px_direct] = miss(view_, c, solver::effector_position(target_rest_, c.effector, s.direct));
+    const auto [cm_start, px_start] = miss(view_, c, solver::effector_position(target_rest_, c.effector, s.pose));
+    const auto [cm, px] = miss(view_, c, p);
+    Samples& g = groups_[c.group];
+    g.start_cm.push_back(100 * cm_start);
+    g.start_px.push_back(px_start);
+    g.direct_cm.push_back(100 * cm_direct);
+    g.retarget_cm.push_back(100 * cm);
+    g.direct_px.push_back(px_direct);
+    g.retarget_px.push_back(px);
+    if (c.group != solver::feet_3d) continue;
+    auto it = open_.find(c.effector.name);
+    Stretch stretch = it != open_.end() && it->second.pin == c.position ? it->second : Stretch{c.position, p, 0};
+    if (it != open_.end() && it->second.pin != c.position) drifts_.push_back(it->second.drift);
+    if (it != open_.end()) open_.erase(it);
+    const Eigen::Vector3d moved = p - stretch.start;
+    stretch.drift = std::max(stretch.drift, 100 * (moved - up.dot(moved) * up).norm());
+    still_open[c.effector.name] = stretch;
   }
-  for (auto& [name, stretch] : open) drifts.push_back(stretch.drift);
+  for (auto& [name, stretch] : open_) drifts_.push_back(stretch.drift);  // ended this frame
+  open_ = std::move(still_open);
+}
 
-  for (const auto& [group, g] : groups) {
+RetargetReport RetargetScorer::report() const {
+  RetargetReport report = report_;
+  for (const auto& [group, g] : groups_) {
     ConstraintErrors e;
     e.group = solver::kConstraintGroupNames.at(group);
     e.samples = static_cast<int>(g.direct_cm.size());
@@ -126,13 +101,26 @@ RetargetReport evaluate_retarget(const body::RestJoints& target_rest, const solv
     e.retarget_px = mean(g.retarget_px), e.retarget_px_max = max(g.retarget_px);
     report.constraints.push_back(e);
   }
-  report.velocity_correlation = correlation(target_velocity, source_velocity);
+  std::vector<double> drifts = drifts_;
+  for (const auto& [name, stretch] : open_) drifts.push_back(stretch.drift);
+  report.velocity_correlation = velocity_.correlation();
   report.contacts = static_cast<int>(drifts.size());
   report.foot_drift_cm = mean(drifts), report.foot_drift_cm_max = max(drifts);
-  report.joint_change_cm = 100 * mean(change);
-  report.solve_ms = mean(solve_ms), report.solve_ms_p50 = nearest_rank(solve_ms, 0.5);
-  report.solve_ms_p95 = nearest_rank(solve_ms, 0.95), report.solve_ms_max = max(solve_ms);
+  report.joint_change_cm = change_count_ > 0 ? 100 * change_sum_ / change_count_ : 0;
+  report.solve_ms = mean(solve_ms_), report.solve_ms_p50 = nearest_rank(solve_ms_, 0.5);
+  report.solve_ms_p95 = nearest_rank(solve_ms_, 0.95), report.solve_ms_max = max(solve_ms_);
   return report;
+}
+
+RetargetReport evaluate_retarget(const body::RestJoints& target_rest, const solver::RetargetView& view,
+                                 const std::vector<solver::SourceFrame>& source,
+                                 const std::vector<solver::RetargetedFrame>& result,
+                                 const std::vector<double>& solve_ms, int lookahead, const Eigen::Vector3d& up) {
+  if (result.size() != source.size()) throw std::invalid_argument("evaluate_retarget: frame counts differ");
+  RetargetScorer scorer(target_rest, view, lookahead);
+  for (size_t k = 0; k < source.size(); ++k)
+    scorer.add(source[k], result[k], up, k < solve_ms.size() ? std::optional<double>(solve_ms[k]) : std::nullopt);
+  return scorer.report();
 }
 
 nlohmann::json RetargetReport::to_json() const {

@@ -4,11 +4,15 @@
 // the target's joint velocities follow the source's, how far planted feet drift, and solve times.
 #pragma once
 
+#include <cstdint>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "eval/statistics.h"
 #include "solver/retargeter.h"
 
 namespace doppel::eval {
@@ -36,6 +40,44 @@ struct RetargetReport {
   double solve_ms = 0, solve_ms_p50 = 0, solve_ms_p95 = 0, solve_ms_max = 0;  // per frame
   nlohmann::json to_json() const;
   std::string summary() const;
+};
+
+// The same figures gathered frame by frame, as a stream is retargeted (the Retarget stage's
+// observer): only the constraint misses and solve times are kept, not the frames.
+class RetargetScorer {
+ public:
+  // `lookahead` as RetargetReport has it (-1: offline).
+  RetargetScorer(const body::RestJoints& target_rest, const solver::RetargetView& view, int lookahead);
+  // One frame as it left the retargeter, with the source frame it was made from; `up` is the
+  // floor's normal in M.
+  void add(const solver::SourceFrame& source, const solver::RetargetedFrame& result, const Eigen::Vector3d& up,
+           std::optional<double> solve_ms = std::nullopt);
+  RetargetReport report() const;
+
+ private:
+  struct Samples {
+    std::vector<double> direct_cm, start_cm, retarget_cm, direct_px, start_px, retarget_px;
+  };
+  // Planted stretches: per effector, the pin it is held at and where the target's point began.
+  struct Stretch {
+    Eigen::Vector3d pin, start;
+    double drift = 0;
+  };
+  struct Previous {
+    solver::JointPositions target, source;
+  };
+  void gap();
+
+  body::RestJoints target_rest_;
+  solver::RetargetView view_;
+  RetargetReport report_;
+  std::map<int, Samples> groups_;
+  std::map<std::string, Stretch> open_;
+  std::vector<double> drifts_, solve_ms_;
+  std::optional<Previous> previous_;
+  Correlation velocity_;  // target vs source joint velocities
+  double change_sum_ = 0;
+  int64_t change_count_ = 0;
 };
 
 // `result` has one frame per `source` frame; `solve_ms` one time per frame (or is empty); `up` is

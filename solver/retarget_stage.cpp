@@ -65,6 +65,7 @@ SourceFrame RetargetStage::source_frame(const FramePacket& packet) {
   if (fit.floor_known) {
     // M is C turned about x: the plane's normal turns the same way, its offset stays.
     floor = Floor{camera_from_motion() * fit.floor.head<3>(), fit.floor[3]};
+    up_ = floor->normal;
   }
   return frames_->next(packet.index, source_->joints, body::Pose(fit.pose), source_feet_->positions(body::Pose(fit.pose)),
                        fit.contacts, floor);
@@ -73,12 +74,17 @@ SourceFrame RetargetStage::source_frame(const FramePacket& packet) {
 void RetargetStage::process(PacketPtr packet, const Emit& emit) {
   SourceFrame frame = source_frame(*packet);
   held_.push_back(std::move(packet));
+  if (options_.observer) observed_.push_back(frame);
   if (auto out = retargeter_->push(std::move(frame))) send(*out, emit);
 }
 
 void RetargetStage::send(const RetargetedFrame& frame, const Emit& emit) {
   PacketPtr packet = std::move(held_.front());
   held_.pop_front();
+  if (options_.observer) {
+    options_.observer(observed_.front(), frame, up_);
+    observed_.pop_front();
+  }
   TargetBody t;
   if (frame.target.valid) t.pose = frame.target.pose;
   t.shape = options_.target_shape;

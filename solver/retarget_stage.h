@@ -6,6 +6,7 @@
 #pragma once
 
 #include <deque>
+#include <functional>
 #include <memory>
 #include <optional>
 
@@ -24,6 +25,9 @@ struct RetargetStageOptions {
   Eigen::VectorXd target_shape;
   bool scale_path = true;  // solver/source_mapping.h
   std::vector<UserConstraint> constraints;  // positions in M; pixels as in the image (distorted)
+  // Called on the stage's thread for every frame it hands on, with the source frame it was made
+  // from and the floor's normal in M: for reports of the constraint errors (eval/retarget_evaluation.h).
+  std::function<void(const SourceFrame&, const RetargetedFrame&, const Eigen::Vector3d& up)> observer;
 };
 
 // The [camera] and [retarget] sections of `config`, retarget.target_shape parsed against
@@ -40,6 +44,7 @@ class RetargetStage : public Stage {
   void flush(const Emit& emit) override;
 
   const body::ShapedBody& target() const { return target_; }
+  const RetargetView& view() const { return view_; }
 
  private:
   SourceFrame source_frame(const FramePacket& packet);
@@ -55,6 +60,8 @@ class RetargetStage : public Stage {
   std::unique_ptr<body::ShapedBody> source_;
   std::optional<FootPoints> source_feet_;
   std::deque<PacketPtr> held_;
+  std::deque<SourceFrame> observed_;  // the held packets' source frames, for the observer
+  Eigen::Vector3d up_ = Eigen::Vector3d::UnitY();  // the floor's normal in M, once the fit found it
 };
 
 }  // namespace doppel::solver

@@ -4,6 +4,7 @@
 
 #include "retarget_scene.h"
 #include "core/error.h"
+#include "eval/retarget_evaluation.h"
 #include "solver/retarget_stage.h"
 
 namespace doppel::testing {
@@ -38,7 +39,17 @@ TEST(RetargetStage, HoldsItsLookaheadAndRetargetsEveryFrameOntoTheTarget) {
   solver::RetargetStageOptions options;
   options.target_shape = s.target.beta;
   options.retarget.lookahead = 10;
+  std::vector<int> observed_valid;
+  std::optional<eval::RetargetScorer> scorer;
+  options.observer = [&](const solver::SourceFrame& source, const solver::RetargetedFrame& result,
+                         const Eigen::Vector3d& up) {
+    observed_valid.push_back(source.valid);
+    EXPECT_EQ(result.constraints, static_cast<int>(source.constraints.size()));
+    EXPECT_LT((up - Eigen::Vector3d::UnitY()).norm(), 1e-12);
+    scorer->add(source, result, up);
+  };
   solver::RetargetStage stage(model, options);
+  scorer.emplace(stage.target().joints, stage.view(), 10);
   VideoInfo info;
   info.width = 1280;
   info.height = 720;
@@ -79,6 +90,19 @@ TEST(RetargetStage, HoldsItsLookaheadAndRetargetsEveryFrameOntoTheTarget) {
     EXPECT_EQ(t.constraints, std::count(s.contacts[k].begin(), s.contacts[k].end(), true)) << k;
   }
   EXPECT_GT(planted, 60);
+
+  // The observer saw every frame once, in order, with the source frame it came from; the figures
+  // it gathers say what the checks above say: the feet kept, where direct transfer misses them.
+  ASSERT_EQ(observed_valid.size(), n);
+  for (size_t k = 0; k < n; ++k) EXPECT_EQ(observed_valid[k], k < 40 || k > 44) << k;
+  const eval::RetargetReport report = scorer->report();
+  EXPECT_EQ(report.frames, static_cast<int>(n));
+  EXPECT_EQ(report.gaps, 5);
+  ASSERT_FALSE(report.constraints.empty());
+  EXPECT_EQ(report.constraints[0].group, "feet_3d");
+  EXPECT_EQ(report.constraints[0].samples, planted);
+  EXPECT_LT(report.constraints[0].retarget_cm_max, 1.5);
+  EXPECT_GT(report.constraints[0].direct_cm, 3 * report.constraints[0].retarget_cm);
 }
 
 TEST(RetargetStage, ALookaheadBeyondTheWindowIsAUsageError) {
