@@ -1,6 +1,7 @@
 #include "eval/image_metrics.h"
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 
@@ -14,40 +15,71 @@ namespace {
 std::string size_of(const cv::Mat& m) { return std::to_string(m.cols) + "×" + std::to_string(m.rows); }
 std::string describe(const cv::Mat& m) { return size_of(m) + " " + cv::typeToString(m.type()); }
 
-// Throws unless a and b are same-size 8-bit images of 1 or 3 channels and the mask (if any) is an
-// 8-bit single-channel image of their size with at least one scored pixel.
+void check_image(const std::string& what, const cv::Mat& m) {
+  if (m.empty()) throw UsageError(what + "an image is empty");
+  if (m.depth() != CV_8U || (m.channels() != 1 && m.channels() != 3))
+    throw UsageError(what + "images must be 8-bit with 1 or 3 channels, not " + describe(m));
+}
+
+// Throws unless the mask (if any) is an 8-bit single-channel image of `size` with at least one
+// scored pixel.
+void check_mask(const std::string& what, const cv::Mat& mask, cv::Size size) {
+  if (mask.empty()) return;
+  if (mask.type() != CV_8UC1 || mask.size() != size)
+    throw UsageError(what + "mask must be 8-bit single-channel " + std::to_string(size.width) + "×" +
+                     std::to_string(size.height) + ", not " + describe(mask));
+  if (cv::countNonZero(mask) == 0) throw UsageError(what + "mask selects no pixel");
+}
+
+// Throws unless a and b are same-size 8-bit images of 1 or 3 channels and the mask is fit for them.
 void check(const char* metric, const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
   const std::string what = std::string(metric) + ": ";
   if (a.empty() || b.empty()) throw UsageError(what + "an image is empty");
   if (a.size() != b.size() || a.type() != b.type())
     throw UsageError(what + "images differ (" + describe(a) + " vs " + describe(b) + ")");
-  if (a.depth() != CV_8U || (a.channels() != 1 && a.channels() != 3))
-    throw UsageError(what + "images must be 8-bit with 1 or 3 channels, not " + describe(a));
-  if (mask.empty()) return;
-  if (mask.type() != CV_8UC1 || mask.size() != a.size())
-    throw UsageError(what + "mask must be 8-bit single-channel " + size_of(a) + ", not " + describe(mask));
-  if (cv::countNonZero(mask) == 0) throw UsageError(what + "mask selects no pixel");
+  check_image(what, a);
+  check_mask(what, mask, a.size());
 }
 
-// The SSIM map of two single-channel CV_64F images.
-cv::Mat ssim_map(const cv::Mat& x, const cv::Mat& y) {
-  constexpr double C1 = (0.01 * 255) * (0.01 * 255);
-  constexpr double C2 = (0.03 * 255) * (0.03 * 255);
-  const auto blur = [](const cv::Mat& m) {
-    cv::Mat out;
-    cv::GaussianBlur(m, out, {11, 11}, 1.5, 1.5, cv::BORDER_REFLECT_101);
-    return out;
-  };
-  const cv::Mat mx = blur(x), my = blur(y);
-  const cv::Mat mxx = mx.mul(mx), myy = my.mul(my), mxy = mx.mul(my);
-  const cv::Mat vx = blur(x.mul(x)) - mxx;
-  const cv::Mat vy = blur(y.mul(y)) - myy;
-  const cv::Mat cxy = blur(x.mul(y)) - mxy;
-  cv::Mat num = (2 * mxy + C1).mul(2 * cxy + C2);
-  cv::Mat den = (mxx + myy + C1).mul(vx + vy + C2);
-  cv::Mat map;
-  cv::divide(num, den, map);
-  return map;
+constexpr double C1 = (0.01 * 255) * (0.01 * 255);
+constexpr double C2 = (0.03 * 255) * (0.03 * 255);
+
+cv::Mat gaussian(const cv::Mat& m) {
+  cv::Mat out;
+  cv::GaussianBlur(m, out, {11, 11}, 1.5, 1.5, cv::BORDER_REFLECT_101);
+  return out;
+}
+
+SsimStats::Plane plane_of(cv::Mat x) {
+  SsimStats::Plane p;
+  p.mean = gaussian(x);
+  p.variance = gaussian(x.mul(x)) - p.mean.mul(p.mean);
+  p.x = std::move(x);
+  return p;
+}
+
+// The mean SSIM map of two planes over the mask's non-zero pixels (all if empty); one pass, so
+// no map is stored.
+double mean_ssim(const SsimStats::Plane& a, const SsimStats::Plane& b, const cv::Mat& mask) {
+  const cv::Mat cross = gaussian(a.x.mul(b.x));
+  double total = 0;
+  int64_t n = 0;
+  for (int r = 0; r < cross.rows; ++r) {
+    const double* ma = a.mean.ptr<double>(r);
+    const double* mb = b.mean.ptr<double>(r);
+    const double* va = a.variance.ptr<double>(r);
+    const double* vb = b.variance.ptr<double>(r);
+    const double* xy = cross.ptr<double>(r);
+    const uint8_t* m = mask.empty() ? nullptr : mask.ptr<uint8_t>(r);
+    for (int c = 0; c < cross.cols; ++c) {
+      if (m && !m[c]) continue;
+      const double covariance = xy[c] - ma[c] * mb[c];
+      total += (2 * ma[c] * mb[c] + C1) * (2 * covariance + C2) /
+               ((ma[c] * ma[c] + mb[c] * mb[c] + C1) * (va[c] + vb[c] + C2));
+      ++n;
+    }
+  }
+  return total / double(n);
 }
 
 cv::Mat luminance(const cv::Mat& m) {
@@ -65,18 +97,36 @@ cv::Mat luminance(const cv::Mat& m) {
 
 }  // namespace
 
+SsimStats ssim_stats(const cv::Mat& image, bool colour) {
+  check_image("ssim: ", image);
+  SsimStats stats;
+  if (!colour || image.channels() == 1) {
+    stats.planes.push_back(plane_of(luminance(image)));
+    return stats;
+  }
+  cv::Mat f;
+  image.convertTo(f, CV_64F);
+  cv::Mat channels[3];
+  cv::split(f, channels);
+  for (cv::Mat& c : channels) stats.planes.push_back(plane_of(std::move(c)));
+  return stats;
+}
+
+double ssim(const SsimStats& a, const SsimStats& b, const cv::Mat& mask) {
+  if (a.planes.empty() || b.planes.empty()) throw UsageError("ssim: an image is empty");
+  const cv::Size size = a.planes[0].x.size();
+  if (a.planes.size() != b.planes.size() || size != b.planes[0].x.size())
+    throw UsageError("ssim: images differ (" + size_of(a.planes[0].x) + " " + std::to_string(a.planes.size()) +
+                     " planes vs " + size_of(b.planes[0].x) + " " + std::to_string(b.planes.size()) + ")");
+  check_mask("ssim: ", mask, size);
+  double sum = 0;
+  for (size_t c = 0; c < a.planes.size(); ++c) sum += mean_ssim(a.planes[c], b.planes[c], mask);
+  return sum / double(a.planes.size());
+}
+
 double ssim(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask, bool colour) {
   check("ssim", a, b, mask);
-  if (!colour || a.channels() == 1) return cv::mean(ssim_map(luminance(a), luminance(b)), mask)[0];
-  cv::Mat fa, fb;
-  a.convertTo(fa, CV_64F);
-  b.convertTo(fb, CV_64F);
-  cv::Mat ca[3], cb[3];
-  cv::split(fa, ca);
-  cv::split(fb, cb);
-  double sum = 0;
-  for (int c = 0; c < 3; ++c) sum += cv::mean(ssim_map(ca[c], cb[c]), mask)[0];
-  return sum / 3;
+  return ssim(ssim_stats(a, colour), ssim_stats(b, colour), mask);
 }
 
 double mse(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {

@@ -2,6 +2,8 @@
 // one, as the paper scores its results (SSIM, MSE, PSNR).
 #pragma once
 
+#include <vector>
+
 #include <opencv2/core.hpp>
 
 namespace doppel::eval {
@@ -12,6 +14,20 @@ namespace doppel::eval {
 // or 3 channels. The map has the images' size: windows at the border see the image mirrored
 // (BORDER_REFLECT_101), so every pixel, even at the edge, has a score.
 double ssim(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = {}, bool colour = false);
+
+// The half of SSIM that depends on one image alone: the planes it compares (luminance, or the
+// three channels with `colour`), each as CV_64F with its Gaussian-weighted local mean and
+// variance. Made once per frame, they let a frame be compared with many others at the cost of
+// the cross term alone (the acceptance window's search).
+struct SsimStats {
+  struct Plane {
+    cv::Mat x, mean, variance;
+  };
+  std::vector<Plane> planes;
+};
+SsimStats ssim_stats(const cv::Mat& image, bool colour = false);
+// Exactly ssim(a, b, mask, colour) for the images the stats were made of.
+double ssim(const SsimStats& a, const SsimStats& b, const cv::Mat& mask = {});
 
 // Mean squared error on 0–255 intensities over all channels of the masked pixels.
 double mse(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = {});

@@ -74,6 +74,47 @@ TEST(ImageMetrics, StripesMatchTheFormulaWithTheGaussianWeights) {
   EXPECT_LT(expected, 0.99);  // the case is not trivially 1
 }
 
+// A 7×6 image small enough to sum every window directly: Gaussian weights from their formula,
+// mirrored indices by hand, no OpenCV filtering.
+TEST(ImageMetrics, ATinyImageMatchesTheFormulaSummedByHand) {
+  constexpr int W = 7, H = 6;
+  cv::Mat a(H, W, CV_8UC1), b(H, W, CV_8UC1);
+  for (int r = 0; r < H; ++r)
+    for (int c = 0; c < W; ++c) {
+      a.at<uint8_t>(r, c) = uint8_t((r * 37 + c * 91) % 256);
+      b.at<uint8_t>(r, c) = uint8_t((r * 53 + c * 29 + 17) % 256);
+    }
+  double g[11], total = 0;
+  for (int i = 0; i < 11; ++i) total += g[i] = std::exp(-(i - 5) * (i - 5) / (2 * 1.5 * 1.5));
+  for (double& v : g) v /= total;
+  // Mirror without repeating the edge (…2 1 0 1 2…), as often as the window needs.
+  const auto mirror = [](int i, int n) {
+    const int period = 2 * (n - 1);
+    i = ((i % period) + period) % period;
+    return i < n ? i : period - i;
+  };
+  double sum = 0;
+  for (int r = 0; r < H; ++r)
+    for (int c = 0; c < W; ++c) {
+      double ma = 0, mb = 0, saa = 0, sbb = 0, sab = 0;
+      for (int dr = 0; dr < 11; ++dr)
+        for (int dc = 0; dc < 11; ++dc) {
+          const double wgt = g[dr] * g[dc];
+          const double x = a.at<uint8_t>(mirror(r + dr - 5, H), mirror(c + dc - 5, W));
+          const double y = b.at<uint8_t>(mirror(r + dr - 5, H), mirror(c + dc - 5, W));
+          ma += wgt * x, mb += wgt * y, saa += wgt * x * x, sbb += wgt * y * y, sab += wgt * x * y;
+        }
+      const double va = saa - ma * ma, vb = sbb - mb * mb, cab = sab - ma * mb;
+      sum += (2 * ma * mb + C1) * (2 * cab + C2) / ((ma * ma + mb * mb + C1) * (va + vb + C2));
+    }
+  const double expected = sum / (W * H);
+  EXPECT_NEAR(ssim(a, b), expected, 1e-9);
+  EXPECT_GT(expected, 0.01);
+  EXPECT_LT(expected, 0.99);
+  // The cached half gives the same figure.
+  EXPECT_NEAR(ssim(ssim_stats(a), ssim_stats(b)), expected, 1e-9);
+}
+
 TEST(ImageMetrics, AShiftedTextureScoresClearlyBelowOne) {
   const cv::Mat a = texture(96, 72, 2);
   cv::Mat b;
