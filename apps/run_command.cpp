@@ -4,8 +4,6 @@
 
 #include <cstdio>
 #include <fstream>
-#include <memory>
-#include <optional>
 #include <vector>
 
 #include <spdlog/spdlog.h>
@@ -14,16 +12,8 @@
 #include "apps/config_options.h"
 #include "apps/exit_codes.h"
 #include "apps/interruptible_run.h"
-#include "apps/body_overlay_stage.h"
-#include "apps/motion_writers.h"
-#include "apps/pose_overlay.h"
-#include "apps/render_options.h"
-#include "apps/user_constraints_file.h"
-#include "body/body_model.h"
+#include "apps/run_setup.h"
 #include "core/error.h"
-#include "detect/detect_stage.h"
-#include "solver/fit_stage.h"
-#include "solver/retarget_stage.h"
 #include "io/open.h"
 #include "io/simple_sinks.h"
 #include "stream/pipeline.h"
@@ -36,22 +26,12 @@ struct RunOptions {
   std::string input, output;
   std::string stats_json, trace;
   std::vector<std::string> motion_out;
-  std::string target_shape, constraints, target, background, layout;
+  StageShortcuts shortcuts;
   int64_t frames = -1;
   bool print_ffmpeg = false;
   bool quiet = false;
   ConfigOptions config;
 };
-
-const char* reason_text(stream::EndReason r) {
-  switch (r) {
-    case stream::EndReason::end_of_input: return "end_of_input";
-    case stream::EndReason::error: return "error";
-    case stream::EndReason::interrupted: return "interrupted";
-    case stream::EndReason::broken_pipe: return "broken_pipe";
-  }
-  return "unknown";
-}
 
 void write_stats(const std::string& path, const RunOptions& o, const VideoInfo& info,
                  const stream::RunStats& stats, const stream::RunResult& result) {
@@ -60,100 +40,26 @@ void write_stats(const std::string& path, const RunOptions& o, const VideoInfo& 
                 {"height", info.height}, {"fps", info.fps.value()}, {"pixel_format", info.pixel_format},
                 {"live", info.live}};
   j["output"] = o.output;
-  j["end_reason"] = reason_text(result.reason);
+  j["end_reason"] = end_reason_name(result.reason);
   if (result.error) j["error"] = result.error->what();
   std::ofstream out(path);
   out << j.dump(2) << "\n";
   if (!out) throw OutputError(path + ": cannot write stats");
 }
 
-render::OverlayStyle overlay_style(const Config& config) {
-  render::OverlayStyle style;
-  const std::string mode = config.get_choice("view.fit", {"shaded", "wireframe", "skeleton"});
-  style.mode = mode == "shaded"      ? render::OverlayMode::shaded
-               : mode == "wireframe" ? render::OverlayMode::wireframe
-                                     : render::OverlayMode::skeleton;
-  style.opacity = config.get_double("view.opacity", 0, 1);
-  return style;
-}
-
-// The stages between source and sink, in order, as the [run] section configures them. `model`
-// is the body model, loaded when a stage needs it; `target` the target actor (run.render);
-// `motion_out` the --motion-out files; `info` the input's format.
-std::vector<std::unique_ptr<Stage>> run_stages(const Config& config, const body::BodyModel* model,
-                                               const TargetModel* target,
-                                               const std::vector<std::string>& motion_out, const VideoInfo& info) {
-  const double fps = info.fps.value();
-  const bool detect = config.get_bool("run.detect");
-  const bool fit = config.get_bool("run.fit");
-  const bool retarget = config.get_bool("run.retarget");
-  const bool render = config.get_bool("run.render");
-  if (render && !retarget) throw UsageError("run.render = true draws the retargeted target: it needs run.retarget = true");
-  const std::string overlay = config.get_choice("run.overlay", {"none", "pose", "fit", "target"});
-  if (overlay == "pose" && !detect)
-    throw UsageError("run.overlay = \"pose\" draws what Detect finds: it needs run.detect = true");
-  if (fit && !detect) throw UsageError("run.fit = true fits what Detect finds: it needs run.detect = true");
-  if (retarget && !fit) throw UsageError("run.retarget = true retargets the fitted motion: it needs run.fit = true");
-  if (overlay == "fit" && !fit) throw UsageError("run.overlay = \"fit\" draws the fitted body: it needs run.fit = true");
-  if (overlay == "target" && !retarget)
-    throw UsageError("run.overlay = \"target\" draws the retargeted body: it needs run.retarget = true");
-  if (!motion_out.empty() && !fit) throw UsageError("--motion-out writes the fitted motion: it needs run.fit = true");
-  std::vector<std::unique_ptr<Stage>> stages;
-  if (detect)
-    stages.push_back(std::make_unique<detect::DetectStage>(detect::detect_stage_options(config)));
-  if (overlay == "pose") stages.push_back(std::make_unique<PoseOverlay>());
-  if (!fit) return stages;
-  const solver::FitStageOptions options = solver::fit_stage_options(config, *model);
-  stages.push_back(std::make_unique<solver::FitStage>(*model, options));
-  if (retarget) {
-    solver::RetargetStageOptions r = solver::retarget_stage_options(config, *model);
-    if (render) r.target_shape = target->shape;
-    if (const std::string file = config.get_string("retarget.constraints"); !file.empty())
-      r.constraints = load_user_constraints(file, fps, -1, solver::camera_from_motion().transpose());
-    stages.push_back(std::make_unique<solver::RetargetStage>(*model, r));
-  }
-  const MotionOf what = retarget ? MotionOf::target : MotionOf::source;
-  for (const std::string& path : motion_out) stages.push_back(std::make_unique<MotionWriter>(*model, path, what));
-  if (overlay == "fit" || overlay == "target")
-    stages.push_back(std::make_unique<BodyOverlayStage>(*model, options.camera, overlay_style(config),
-                                                        overlay == "fit" ? MotionOf::source : MotionOf::target));
-  if (render)
-    stages.push_back(std::make_unique<render::RenderStage>(
-        *model, *target, render_stage_options(config, options.camera.make(info.width, info.height))));
-  return stages;
-}
-
 void run(const RunOptions& o) {
   Config config = o.config.load();
-  if (!o.target_shape.empty()) {
-    config.set("run.fit=true");
-    config.set("run.retarget=true");
-    if (config.get_string("run.overlay") == "none") config.set("run.overlay=target");
-    config.set("retarget.target_shape=" + o.target_shape);
-  }
-  if (!o.constraints.empty()) config.set("retarget.constraints=" + o.constraints);
-  if (!o.target.empty()) {
-    config.set("run.fit=true");
-    config.set("run.retarget=true");
-    config.set("run.render=true");
-    config.set("render.target=" + o.target);
-  }
-  if (!o.background.empty()) config.set("render.background=" + o.background);
-  if (!o.layout.empty()) config.set("render.layout=" + o.layout);
-  const size_t capacity = static_cast<size_t>(config.get_int("stream.queue_capacity", 1, 1024));
-  const std::string live = config.get_choice("input.live", {"auto", "true", "false"});
-  const bool pace = config.get_bool("input.pace");
+  o.shortcuts.apply(config);
   InterruptibleRun interruptible(config);
 
   auto source = io::open_source(o.input, config, interruptible.cancel());
   const VideoInfo info = source->info();
+  stream::PipelineOptions options = pipeline_options(config, info);
+  options.trace_path = o.trace;
+  options.max_frames = o.frames;
   auto sink = io::make_sink(o.output, config);
-  // After the input and output are known good: loading the models takes a while.
-  std::optional<body::BodyModel> model;
-  if (config.get_bool("run.fit")) model = body::BodyModel::load(body::BodyModel::default_dir());
-  std::optional<TargetModel> target;
-  if (config.get_bool("run.render")) target = load_target(config, *model);
-  auto stages = run_stages(config, model ? &*model : nullptr, target ? &*target : nullptr, o.motion_out, info);
+  const StageModels models(config);
+  auto stages = run_stages(config, models, o.motion_out, info);
   if (o.print_ffmpeg) {
     auto kind = io::sink_kind(o.output);
     if (kind == io::SinkKind::raw) {
@@ -165,12 +71,6 @@ void run(const RunOptions& o) {
     }
   }
 
-  stream::PipelineOptions options;
-  options.queue_capacity = capacity;
-  options.drop_when_full = live == "auto" ? info.live : live == "true";
-  options.pace = pace;
-  options.trace_path = o.trace;
-  options.max_frames = o.frames;
   stream::Pipeline pipeline(std::move(source), std::move(stages), std::move(sink), options);
   stream::RunResult result = interruptible.run(pipeline);
 
@@ -196,18 +96,18 @@ void add_run_command(CLI::App& root) {
   cmd->add_option("--motion-out", opts->motion_out,
                   "Write the motion: FILE.jsonl (a JSON object per frame) or FILE.bvh (the driving skeleton); "
                   "the fitted source's, or the target's when retargeting; repeatable; needs run.fit = true");
-  cmd->add_option("--target-shape", opts->target_shape,
+  cmd->add_option("--target-shape", opts->shortcuts.target_shape,
                   "Retarget onto this shape (name=value,... or a TOML file, see `doppel body --help`) and draw "
                   "it: sets run.fit, run.retarget, retarget.target_shape and, unless set, run.overlay = target");
-  cmd->add_option("--target", opts->target,
+  cmd->add_option("--target", opts->shortcuts.target,
                   "The target actor (NAME.doppel, from `doppel build-target`): retarget onto it and draw it in place "
                   "of the source actor; sets run.fit, run.retarget, run.render and render.target");
-  cmd->add_option("--background", opts->background,
+  cmd->add_option("--background", opts->shortcuts.background,
                   "What the target is drawn over: inpainted (the scene without the source actor; default), source "
                   "(the frame as it is), or an image or video file; sets render.background");
-  cmd->add_option("--layout", opts->layout,
+  cmd->add_option("--layout", opts->shortcuts.layout,
                   "output (the result alone; default) or side-by-side (source | result); sets render.layout");
-  cmd->add_option("--constraints", opts->constraints,
+  cmd->add_option("--constraints", opts->shortcuts.constraints,
                   "Retargeting constraints file (JSON, see `doppel retarget --help`): sets retarget.constraints");
   cmd->add_flag("--print-ffmpeg", opts->print_ffmpeg, "Print on stderr the ffmpeg command that reads this pipe output");
   cmd->add_flag("-q,--quiet", opts->quiet, "Do not print the summary on stderr");

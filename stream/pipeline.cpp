@@ -50,6 +50,8 @@ void Pipeline::request_stop(StopMode mode) {
   if (mode == StopMode::abandon) abort_.store(true);
 }
 
+Progress Pipeline::progress() const { return {offered_.load(), dropped_.load(), written_.load()}; }
+
 void Pipeline::fail(const Error& e, EndReason reason) {
   std::lock_guard lock(impl_->error_mutex);
   if (impl_->result.error) return;
@@ -82,14 +84,19 @@ void Pipeline::run_source() {
       }
       impl_->drops["device"] += meta.dropped_by_device;
       impl_->drops["corrupt"] += meta.dropped_corrupt;
+      dropped_ += meta.dropped_by_device + meta.dropped_corrupt;
       packet->index = index++;
       packet->pts = meta.pts;
       // A paced file frame is "captured" when it is due, as a camera frame would be.
       packet->capture_ns = meta.capture_ns ? meta.capture_ns : start;
       packet->timings.push_back({0, start, end});
       ++impl_->frames_in;
+      ++offered_;
       if (drop) {
-        if (!out.try_push(packet)) ++impl_->drops["queue_full"];
+        if (!out.try_push(packet)) {
+          ++impl_->drops["queue_full"];
+          ++dropped_;
+        }
       } else if (!out.push(std::move(packet), abort_)) {
         break;
       }
@@ -147,6 +154,7 @@ void Pipeline::run_sink() {
       int64_t end = now_ns();
       packet->timings.push_back({id, start, end});
       stats_->record(*packet, end);
+      ++written_;
       if (impl_->trace) impl_->trace->add(*packet);
       packet.reset();
     }

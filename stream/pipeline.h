@@ -31,6 +31,13 @@ enum class StopMode { none, finish, abandon };
 // Why the run ended.
 enum class EndReason { end_of_input, error, interrupted, broken_pipe };
 
+// Counts so far, for progress lines while a run goes on.
+struct Progress {
+  int64_t offered = 0;  // frames read from the source
+  int64_t dropped = 0;  // lost at the source: the first queue was full, or the device skipped them
+  int64_t written = 0;  // reached the output
+};
+
 struct RunResult {
   EndReason reason = EndReason::end_of_input;
   std::optional<Error> error;  // the first error, if any (frames before it were written)
@@ -51,6 +58,8 @@ class Pipeline {
   const std::atomic<bool>& stop_flag() const { return stop_reading_; }
 
   const RunStats& stats() const { return *stats_; }
+  // Thread-safe, during the run too.
+  Progress progress() const;
 
  private:
   struct Impl;
@@ -67,6 +76,7 @@ class Pipeline {
   std::unique_ptr<RunStats> stats_;
   std::atomic<bool> stop_reading_{false};
   std::atomic<bool> abort_{false};
+  std::atomic<int64_t> offered_{0}, dropped_{0}, written_{0};
 };
 
 }  // namespace doppel::stream

@@ -35,6 +35,8 @@ RunStats::RunStats(std::vector<std::string> stage_names)
 
 void RunStats::record(const FramePacket& packet, int64_t written_ns) {
   ++frames_out_;
+  written_ns_.push_back(written_ns);
+  last_capture_ns_ = packet.capture_ns;
   if (packet.status == PacketStatus::failed) ++frames_failed_;
   latency_.add(written_ns - packet.capture_ns);
   const StageTiming* previous = nullptr;
@@ -58,6 +60,16 @@ int64_t RunStats::dropped() const {
 
 double RunStats::fps() const {
   return wall_ns_ > 0 ? static_cast<double>(frames_out_) * 1e9 / static_cast<double>(wall_ns_) : 0.0;
+}
+
+double RunStats::steady_fps() const {
+  if (written_ns_.size() < 2) return 0.0;
+  const int64_t first = written_ns_.front();
+  const auto steady_end = std::upper_bound(written_ns_.begin(), written_ns_.end(), last_capture_ns_);
+  const auto in_span = steady_end - written_ns_.begin();
+  if (in_span < 2) return fps();
+  const int64_t last = *(steady_end - 1);
+  return last > first ? static_cast<double>(in_span - 1) * 1e9 / static_cast<double>(last - first) : 0.0;
 }
 
 namespace {
@@ -98,6 +110,7 @@ nlohmann::json RunStats::to_json() const {
   j["drops"] = drops_;
   j["wall_s"] = static_cast<double>(wall_ns_) / 1e9;
   j["fps"] = fps();
+  j["steady_fps"] = steady_fps();
   j["latency"] = stream::to_json(latency());
   j["stages"] = nlohmann::json::array();
   for (size_t i = 0; i < stages_.size(); ++i) {

@@ -24,6 +24,7 @@ class Series {
   void add(int64_t ns) { samples_.push_back(ns); }
   Percentiles summary() const;
   size_t size() const { return samples_.size(); }
+  const std::vector<int64_t>& samples() const { return samples_; }
 
  private:
   std::vector<int64_t> samples_;
@@ -46,7 +47,13 @@ class RunStats {
   int64_t dropped() const;
   const std::map<std::string, int64_t>& drops() const { return drops_; }
   double fps() const;
+  // Frames written per second while the input was still coming in: from the first write to the
+  // capture of the last frame written, so that neither the start (stages filling their lookahead)
+  // nor the end (flushing it at once) counts. With fewer than two writes in that span (a run
+  // shorter than its latency), fps() instead; 0 with fewer than two frames written.
+  double steady_fps() const;
   Percentiles latency() const { return latency_.summary(); }
+  const Series& latency_series() const { return latency_; }
   Percentiles stage(size_t i) const { return stages_.at(i).summary(); }
   Percentiles hop(size_t i) const { return hops_.at(i).summary(); }
   const std::vector<std::string>& stage_names() const { return names_; }
@@ -58,6 +65,8 @@ class RunStats {
  private:
   std::vector<std::string> names_;
   int64_t frames_in_ = 0, frames_out_ = 0, frames_failed_ = 0, wall_ns_ = 0;
+  std::vector<int64_t> written_ns_;  // steady clock, in output order
+  int64_t last_capture_ns_ = 0;      // of the last frame written
   std::map<std::string, int64_t> drops_;
   Series latency_;
   std::vector<Series> stages_;  // time inside each stage

@@ -102,6 +102,10 @@ TEST(Pipeline, LiveSourceDropsWhenTheFirstQueueIsFull) {
   EXPECT_EQ(p.stats().dropped(), kFrames - static_cast<int64_t>(kCapacity) - 1);
   EXPECT_EQ(p.stats().drops().at("queue_full"), kFrames - static_cast<int64_t>(kCapacity) - 1);
   EXPECT_EQ(out->numbers, iota(kCapacity + 1));
+  const Progress progress = p.progress();
+  EXPECT_EQ(progress.offered, kFrames);
+  EXPECT_EQ(progress.dropped, p.stats().dropped());
+  EXPECT_EQ(progress.written, p.stats().frames_out());
 }
 
 TEST(Pipeline, SourceErrorKeepsTheFramesBeforeIt) {

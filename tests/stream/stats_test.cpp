@@ -42,5 +42,28 @@ TEST(RunStats, LatencyStagesAndHopsFromTimings) {
   EXPECT_THAT(stats.summary(), ::testing::HasSubstr("2 in, 1 out, 1 dropped (1 queue_full)"));
 }
 
+TEST(RunStats, SteadyFpsLeavesOutTheStartAndTheFlush) {
+  constexpr int64_t kMs = 1'000'000;
+  auto record = [](RunStats& stats, int64_t capture, int64_t written) {
+    FramePacket p;
+    p.capture_ns = capture;
+    stats.record(p, written);
+  };
+  // Ten frames captured every 100 ms; seven written 300 ms later, the last three flushed at once.
+  RunStats stats({"source", "sink"});
+  for (int64_t i = 0; i < 10; ++i) record(stats, i * 100 * kMs, i < 7 ? (i * 100 + 300) * kMs : (950 + i) * kMs);
+  stats.set_wall_time(0, 960 * kMs);
+  EXPECT_NEAR(stats.steady_fps(), 10.0, 1e-9);  // the writes from 0.3 s to 0.9 s, the last capture
+  EXPECT_NEAR(stats.fps(), 10 / 0.96, 1e-9);
+  // A run shorter than its latency: every write comes after the last capture.
+  RunStats late({"source", "sink"});
+  for (int64_t i = 0; i < 3; ++i) record(late, i * 100 * kMs, (1000 + i * 500) * kMs);
+  late.set_wall_time(0, 2000 * kMs);
+  EXPECT_NEAR(late.steady_fps(), 1.5, 1e-9);
+  RunStats one({"source", "sink"});
+  record(one, 0, kMs);
+  EXPECT_EQ(one.steady_fps(), 0.0);
+}
+
 }  // namespace
 }  // namespace doppel::stream

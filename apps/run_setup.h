@@ -1,0 +1,72 @@
+// What the commands that run the whole pipeline (`doppel run`, `doppel bench-latency`) share:
+// the command-line shortcuts for config keys, the models the configured stages need, the stages
+// between source and sink in their order, and the pipeline's options.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "body/body_model.h"
+#include "core/config.h"
+#include "core/stage.h"
+#include "core/target_model.h"
+#include "core/video_info.h"
+#include "solver/retarget_stage.h"
+#include "stream/pipeline.h"
+
+namespace doppel::apps {
+
+// Flags that stand for config keys; empty = not given.
+struct StageShortcuts {
+  std::string target_shape;  // retarget onto this shape and draw it (run.fit, run.retarget, run.overlay)
+  std::string constraints;   // retarget.constraints
+  std::string target;        // retarget onto this actor and render it (run.fit, run.retarget, run.render)
+  std::string background;    // render.background
+  std::string layout;        // render.layout
+
+  void apply(Config& config) const;
+};
+
+// Loaded once per command, after the input and output are known good (loading takes a while):
+// the body model when run.fit is on, the target actor when run.render is on; or borrowed from a
+// caller that runs many pipelines. The stages made from them keep references: keep this alive
+// as long as they are.
+struct StageModels {
+  explicit StageModels(const Config& config);
+  StageModels(const body::BodyModel& body, const TargetModel& target);
+  StageModels(const StageModels&) = delete;
+  StageModels& operator=(const StageModels&) = delete;
+
+  const body::BodyModel* body = nullptr;
+  const TargetModel* target = nullptr;
+
+ private:
+  std::optional<body::BodyModel> own_body_;
+  std::optional<TargetModel> own_target_;
+};
+
+// What a caller may see of the stages as they run (on their threads).
+struct RunHooks {
+  // Every frame the Retarget stage hands on (solver/retarget_stage.h), with the stage itself.
+  std::function<void(const solver::RetargetStage&, const solver::SourceFrame&, const solver::RetargetedFrame&,
+                     const Eigen::Vector3d& up)>
+      retarget_observer;
+};
+
+// The stages between source and sink, in order, as the [run] section configures them.
+// `motion_out`: the --motion-out files; `info`: the input's format. Throws UsageError for a
+// stage whose prerequisite is off.
+std::vector<std::unique_ptr<Stage>> run_stages(const Config& config, const StageModels& models,
+                                               const std::vector<std::string>& motion_out, const VideoInfo& info,
+                                               const RunHooks& hooks = {});
+
+// stream.queue_capacity, and input.live / input.pace for an input described by `info`.
+stream::PipelineOptions pipeline_options(const Config& config, const VideoInfo& info);
+
+// For reports: end_of_input, error, interrupted, broken_pipe.
+const char* end_reason_name(stream::EndReason reason);
+
+}  // namespace doppel::apps

@@ -1,0 +1,128 @@
+// End-to-end: `doppel bench-latency` plays a small clip as a live camera through the whole
+// pipeline, once per lookahead, and reports each run; bad flags fail before any run starts.
+#include <filesystem>
+#include <fstream>
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "body/body_model.h"
+#include "cli.h"
+#include "eval/synthetic_target.h"
+#include "io/target_file.h"
+
+namespace doppel::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+// Written once: a synthetic target (no views) and six frames of the dance clip at 320×180, which a
+// run at 10 fps for one second plays one and a half times (the input loops).
+class BenchLatencyCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    const body::BodyModel model = body::BodyModel::load(body::BodyModel::default_dir());
+    TargetModel alice = eval::synthetic_target(model.shape(), eval::synthetic_texture(model, 128));
+    alice.name = "alice";
+    alice.doppel_version = DOPPEL_VERSION;
+    io::write_target(target(), alice);
+    fs::create_directories(frames());
+    cv::VideoCapture clip(shared("data/real/dance_1080p30.mp4").string());
+    cv::Mat frame, small;
+    for (int i = 0; i < 6 && clip.read(frame); ++i) {
+      cv::resize(frame, small, cv::Size(320, 180), 0, 0, cv::INTER_AREA);
+      cv::imwrite((frames() / fmt::format("{:03d}.png", i)).string(), small);
+    }
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static fs::path target() { return *dir_ / "alice.doppel"; }
+  static fs::path frames() { return *dir_ / "frames"; }
+  static std::string bench(const std::string& flags) {
+    return "$DOPPEL bench-latency -i " + quote(frames().string()) + " --target " + quote(target().string()) + " " +
+           flags;
+  }
+  static TempDir* dir_;
+};
+TempDir* BenchLatencyCli::dir_ = nullptr;
+
+TEST_F(BenchLatencyCli, ReportsEveryLookaheadsRun) {
+  TempDir dir;
+  const fs::path report = dir / "report";
+  const Shell r = sh(bench("--fps 10 --seconds 1 --lookahead 0 5 --report " + quote(report.string())), dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("lookahead 0: live: "));
+  EXPECT_THAT(r.err, HasSubstr("lookahead 5: live: "));
+
+  std::ifstream in(report / "latency.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["fps"].get<double>(), 10.0);
+  EXPECT_EQ(j["frames_per_run"], 10);
+  ASSERT_EQ(j["runs"].size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    const nlohmann::json& run = j["runs"][i];
+    SCOPED_TRACE(run["lookahead"].dump());
+    EXPECT_EQ(run["lookahead"], i == 0 ? 0 : 5);
+    EXPECT_EQ(run["offered"], 10);
+    ASSERT_GT(run["kept"].get<int>(), 0);
+    EXPECT_EQ(run["offered"].get<int>(), run["kept"].get<int>() + run["dropped"].get<int>());
+    EXPECT_EQ(run["stats"]["frames_in"], run["offered"]);
+    EXPECT_EQ(run["input_restarts"], 1);  // 10 frames of a 6-frame input
+    const nlohmann::json& l = run["latency_ms"];
+    EXPECT_GT(l["p50"].get<double>(), 0);
+    EXPECT_LE(l["p50"].get<double>(), l["p95"].get<double>());
+    EXPECT_LE(l["p95"].get<double>(), l["p99"].get<double>());
+    EXPECT_LE(l["p99"].get<double>(), l["max"].get<double>());
+    std::vector<std::string> names;
+    for (const auto& s : run["stages"]) {
+      names.push_back(s["name"]);
+      EXPECT_LE(s["p50_ms"].get<double>(), s["p95_ms"].get<double>());
+    }
+    EXPECT_THAT(names, ::testing::IsSupersetOf({"detect", "fit", "retarget", "render"}));
+    // The verdict follows the documented rule.
+    const bool live = run["dropped"] == 0 && run["output_fps"].get<double>() >= 0.98 * 10;
+    EXPECT_EQ(run["live"].get<bool>(), live);
+  }
+  std::ifstream md(report / "latency.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), {});
+  EXPECT_THAT(text, HasSubstr("| lookahead"));
+  EXPECT_THAT(text, HasSubstr("| render"));
+  const cv::Mat png = cv::imread((report / "latency_histogram.png").string());
+  ASSERT_FALSE(png.empty());
+  EXPECT_EQ(png.cols, 960);
+  EXPECT_EQ(png.rows, 560);
+}
+
+TEST_F(BenchLatencyCli, BadFlagsFailBeforeAnyRun) {
+  TempDir dir;
+  Shell r = sh(bench("--fps 0"), dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--fps"));
+  r = sh(bench("--seconds -1"), dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--seconds"));
+  // A window of 2 s at 10 fps holds 20 frames: the second lookahead cannot fit, and the first
+  // does not run either.
+  r = sh(bench("--fps 10 --seconds 1 --lookahead 0 25"), dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("lookahead (25 frames)"));
+  EXPECT_THAT(r.err, Not(HasSubstr("offered")));
+  r = sh("$DOPPEL bench-latency -q -i " + quote(frames().string()) + " --target " +
+             quote((dir / "none.doppel").string()),
+         dir);
+  EXPECT_EQ(r.status, 3);
+  EXPECT_THAT(r.err, HasSubstr("none.doppel"));
+}
+
+}  // namespace
+}  // namespace doppel::testing
