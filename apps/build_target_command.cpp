@@ -4,25 +4,16 @@
 // silhouettes), deform the rest surface to the silhouettes, carry each view into the body's UV
 // space with what it saw, and write NAME.doppel (io/target_file.h).
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include <fmt/format.h>
-#include <opencv2/imgproc.hpp>
 
 #include "apps/commands.h"
 #include "apps/config_options.h"
-#include "apps/target_views.h"
+#include "apps/target_builder.h"
 #include "body/body_model.h"
-#include "body/mesh_export.h"
 #include "core/error.h"
-#include "detect/pose_tracker.h"
-#include "io/target_file.h"
-#include "render/texture_baking.h"
-#include "solver/fit_stage.h"
-#include "solver/target_fit.h"
-#include "solver/types.h"
 
 namespace doppel::apps {
 namespace {
@@ -53,12 +44,6 @@ class Progress {
   std::chrono::steady_clock::time_point start_;
 };
 
-// The view's turn about the body's vertical axis, from the fitted root rotation (0 = facing the camera).
-double pose_yaw_degrees(const body::Pose& pose) {
-  const Eigen::Vector3d forward = body::axis_angle_matrix(pose.data()) * Eigen::Vector3d::UnitZ();
-  return std::atan2(forward.x(), forward.z()) * 180 / M_PI;
-}
-
 void build(const BuildTargetOptions& o) {
   const Config config = o.config.load();
   const Progress progress(o.quiet);
@@ -66,60 +51,10 @@ void build(const BuildTargetOptions& o) {
   if (out.extension() != ".doppel") throw UsageError(o.out + ": the target file's name must end in .doppel");
   if (out.has_parent_path() && !fs::is_directory(out.parent_path()))
     throw UsageError(o.out + ": the folder " + out.parent_path().string() + " does not exist");
-
-  detect::PoseTrackerOptions tracking = detect::pose_tracker_options(config);
-  detect::PoseTracker tracker(tracking);
   const body::BodyModel model = body::BodyModel::load(body::BodyModel::default_dir());
-  const solver::CameraOptions camera = solver::fit_stage_options(config, model).camera;
-
-  int skipped = 0;
-  std::vector<TargetFrame> frames = choose_target_frames(o.inputs, o.views, tracker, skipped, progress);
-  if (frames.empty())
-    throw InputError(fmt::format("no person was found in {} ({} frame(s) read)", fmt::join(o.inputs, ", "), skipped));
-  progress(fmt::format("{} view(s) chosen", frames.size()));
-
-  std::vector<solver::TargetViewInput> inputs;
-  for (const TargetFrame& f : frames)
-    inputs.push_back({camera.make(f.image.cols, f.image.rows), f.landmarks, f.landmarks.mask, f.source});
-  solver::TargetFitOptions fit_options;
-  fit_options.deform = !o.no_deform;
-  const solver::TargetFitResult fit = solver::fit_target(model, inputs, fit_options, progress);
-
-  TargetModel target;
-  target.name = out.stem().string();
-  target.doppel_version = DOPPEL_VERSION;
-  target.shape = fit.shape;
-  target.stature = fit.stature;
-  target.rest_vertices = fit.rest_vertices;
-  target.sources = o.inputs;
-  target.warnings = fit.warnings;
-  for (size_t i = 0; i < frames.size(); ++i) {
-    TargetView view;
-    view.source = frames[i].source;
-    view.image = frames[i].image;
-    cv::compare(frames[i].landmarks.mask, 0.5, view.mask, cv::CMP_GT);
-    view.camera = inputs[i].camera;
-    view.pose = fit.poses[i];
-    view.yaw_degrees = pose_yaw_degrees(fit.poses[i]);
-    target.views.push_back(std::move(view));
-  }
-  render::BakeOptions bake;
-  bake.texture_size = o.texture_size;
-  for (size_t i = 0; i < target.views.size(); ++i) {
-    render::bake_view(model, target, target.views[i], bake);
-    progress(fmt::format("view {} ({}, yaw {:.0f}°, silhouette IoU {:.3f}) baked", i, target.views[i].source,
-                         target.views[i].yaw_degrees, fit.silhouette_iou[i]));
-  }
-  const std::vector<std::string> unseen = render::bake_median_texture(model, target, bake);
-  target.warnings.insert(target.warnings.end(), unseen.begin(), unseen.end());
-  if (target.views.size() == 1)
-    target.warnings.push_back("one view only: the sides and back it does not show are filled from what it shows");
-
-  body::ShapedBody shaped = model.shape(target.shape);
-  shaped.vertices = target.rest_vertices;
-  io::write_target(out, target, [&](const fs::path& dir) {
-    body::write_gltf(dir / "body.gltf", model, shaped, body::Pose::Zero(), "median_texture.png");
-  });
+  const TargetBuildOptions options{o.inputs, out.stem().string(), o.views, o.texture_size, !o.no_deform};
+  const TargetModel target = build_target_model(model, config, options, progress);
+  write_target_model(out, model, target);
   for (const std::string& w : target.warnings) std::fprintf(stderr, "build-target: warning: %s\n", w.c_str());
   progress(fmt::format("wrote {}: stature {:.3f} m, {} view(s), texture {}²", o.out, target.stature,
                        target.views.size(), o.texture_size));
