@@ -2,3 +2,13 @@
 # retargeting metrics, image metrics, a synthetic textured target (and, later, the paired
 # benchmark). It runs the solvers' and the renderer's own code paths, so it sits above them.
 doppel_library(eval PUBLIC doppel::core doppel::io doppel::body doppel::solver doppel::render nlohmann_json::nlohmann_json)
+
+# The synthetic benchmark's defaults (configs/synth.toml) are embedded like configs/default.toml.
+set(synth_toml "${PROJECT_SOURCE_DIR}/configs/synth.toml")
+set(synth_embedded "${CMAKE_CURRENT_BINARY_DIR}/synth_config_toml.cpp")
+add_custom_command(
+  OUTPUT "${synth_embedded}"
+  COMMAND ${CMAKE_COMMAND} -DIN=${synth_toml} -DOUT=${synth_embedded} -DFUNCTION=synth_config_toml -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS "${synth_toml}" "${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake"
+  COMMENT "Embedding configs/synth.toml")
+target_sources(doppel_eval PRIVATE "${synth_embedded}")

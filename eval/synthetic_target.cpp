@@ -19,11 +19,11 @@
 
 namespace doppel::eval {
 
-cv::Mat3b synthetic_texture(const body::BodyModel& model, int size) {
+cv::Mat3b surface_texture(const body::BodyModel& model, const std::vector<Eigen::Vector3d>& rest_vertices, int size,
+                          const SurfaceColour& colour) {
   const render::UvAtlas atlas = render::UvAtlas::build(model.mesh(), size);
   const std::vector<render::BodyPart> parts = render::triangle_parts(model);
-  const body::ShapedBody rest = model.shape();
-  cv::Mat3b hsv(size, size, cv::Vec3b(0, 0, 0));
+  cv::Mat3b out(size, size, cv::Vec3b(0, 0, 0));
   cv::Mat1b filled(size, size, uchar(0));
   for (int y = 0; y < size; ++y)
     for (int x = 0; x < size; ++x) {
@@ -31,15 +31,11 @@ cv::Mat3b synthetic_texture(const body::BodyModel& model, int size) {
       if (t < 0) continue;
       const auto& tri = model.mesh().triangles[t];
       const cv::Vec2f b = atlas.barycentric(y, x);
-      const Eigen::Vector3d p = (1 - b[0] - b[1]) * rest.vertices[tri[0]] + b[0] * rest.vertices[tri[1]] +
-                                b[1] * rest.vertices[tri[2]];
-      const int cell = static_cast<int>(std::floor(p.x() / 0.04) + std::floor(p.y() / 0.04) + std::floor(p.z() / 0.04));
-      const int part = static_cast<int>(parts[t]);
-      hsv(y, x) = cv::Vec3b(static_cast<uchar>(part * 180 / render::kBodyPartCount), 200, (cell & 1) ? 240 : 90);
+      const Eigen::Vector3d p = (1 - b[0] - b[1]) * rest_vertices[tri[0]] + b[0] * rest_vertices[tri[1]] +
+                                b[1] * rest_vertices[tri[2]];
+      out(y, x) = colour(p, parts[t]);
       filled(y, x) = 255;
     }
-  cv::Mat3b bgr;
-  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
   // Gutters take their nearest island's colour so that mip levels do not darken the islands' rims.
   cv::Mat1f distance;
   cv::Mat1i labels;
@@ -47,10 +43,21 @@ cv::Mat3b synthetic_texture(const body::BodyModel& model, int size) {
   std::vector<cv::Vec3b> by_label(size * size + 1);
   for (int y = 0; y < size; ++y)
     for (int x = 0; x < size; ++x)
-      if (filled(y, x)) by_label[labels(y, x)] = bgr(y, x);
+      if (filled(y, x)) by_label[labels(y, x)] = out(y, x);
   for (int y = 0; y < size; ++y)
     for (int x = 0; x < size; ++x)
-      if (!filled(y, x)) bgr(y, x) = by_label[labels(y, x)];
+      if (!filled(y, x)) out(y, x) = by_label[labels(y, x)];
+  return out;
+}
+
+cv::Mat3b synthetic_texture(const body::BodyModel& model, int size) {
+  // Painted in HSV and converted at the end: a gutter copies its island's HSV, so it gets its BGR.
+  const cv::Mat3b hsv = surface_texture(model, model.shape().vertices, size, [](const Eigen::Vector3d& p, render::BodyPart part) {
+    const int cell = static_cast<int>(std::floor(p.x() / 0.04) + std::floor(p.y() / 0.04) + std::floor(p.z() / 0.04));
+    return cv::Vec3b(static_cast<uchar>(static_cast<int>(part) * 180 / render::kBodyPartCount), 200, (cell & 1) ? 240 : 90);
+  });
+  cv::Mat3b bgr;
+  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
   return bgr;
 }
 

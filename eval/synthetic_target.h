@@ -5,8 +5,10 @@
 // ViewTexturer; and the BlazePose landmarks Detect would report for it, with noise.
 #pragma once
 
+#include <functional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -15,12 +17,20 @@
 #include "core/pose_landmarks.h"
 #include "core/target_model.h"
 #include "eval/landmark_synthesis.h"
+#include "render/body_parts.h"
 #include "render/view_texturing.h"
 
 namespace doppel::eval {
 
-// Per texel of the model's UV atlas of `size`², the colour of its rest surface point; the gutters
-// take their nearest island's colour.
+// A colour for a point of the rest surface (body frame, metres) on a body part.
+using SurfaceColour = std::function<cv::Vec3b(const Eigen::Vector3d& rest_point, render::BodyPart part)>;
+
+// Per texel of the model's UV atlas of `size`², `colour` of its point on the rest surface
+// `rest_vertices` and of its triangle's part; the gutters take their nearest island's colour.
+cv::Mat3b surface_texture(const body::BodyModel& model, const std::vector<Eigen::Vector3d>& rest_vertices, int size,
+                          const SurfaceColour& colour);
+
+// The default body's surface_texture: a hue per body part under a 4 cm checker.
 cv::Mat3b synthetic_texture(const body::BodyModel& model, int size);
 
 // A target of `body`'s shape (its β, stature and rest vertices) wearing `texture`, without views.
