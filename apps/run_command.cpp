@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <vector>
 
 #include <spdlog/spdlog.h>
@@ -12,6 +13,7 @@
 #include "apps/config_options.h"
 #include "apps/exit_codes.h"
 #include "apps/interruptible_run.h"
+#include "apps/retarget_figures.h"
 #include "apps/run_setup.h"
 #include "core/error.h"
 #include "io/open.h"
@@ -34,8 +36,10 @@ struct RunOptions {
 };
 
 void write_stats(const std::string& path, const RunOptions& o, const VideoInfo& info,
-                 const stream::RunStats& stats, const stream::RunResult& result) {
+                 const stream::RunStats& stats, const stream::RunResult& result,
+                 const std::optional<eval::RetargetReport>& retargeted) {
   nlohmann::json j = stats.to_json();
+  if (retargeted) j["retarget"] = retargeted->to_json();
   j["input"] = {{"spec", o.input}, {"description", info.description}, {"width", info.width},
                 {"height", info.height}, {"fps", info.fps.value()}, {"pixel_format", info.pixel_format},
                 {"live", info.live}};
@@ -59,7 +63,10 @@ void run(const RunOptions& o) {
   options.max_frames = o.frames;
   auto sink = io::make_sink(o.output, config);
   const StageModels models(config);
-  auto stages = run_stages(config, models, o.motion_out, info);
+  RunHooks hooks;
+  RetargetFigures figures(config.get_int("retarget.lookahead", 0, 100000));
+  if (config.get_bool("run.retarget")) figures.observe(hooks);
+  auto stages = run_stages(config, models, o.motion_out, info, hooks);
   if (o.print_ffmpeg) {
     auto kind = io::sink_kind(o.output);
     if (kind == io::SinkKind::raw) {
@@ -75,8 +82,12 @@ void run(const RunOptions& o) {
   stream::RunResult result = interruptible.run(pipeline);
 
   const auto& stats = pipeline.stats();
-  if (!o.quiet) std::fprintf(stderr, "%s", stats.summary().c_str());
-  if (!o.stats_json.empty()) write_stats(o.stats_json, o, info, stats, result);
+  const std::optional<eval::RetargetReport> retargeted = figures.report();
+  if (!o.quiet) {
+    std::fprintf(stderr, "%s", stats.summary().c_str());
+    if (retargeted) std::fprintf(stderr, "constraints (target vs where it must be):\n%s", retargeted->constraint_summary().c_str());
+  }
+  if (!o.stats_json.empty()) write_stats(o.stats_json, o, info, stats, result, retargeted);
 
   interruptible.finish(result, stats);
 }

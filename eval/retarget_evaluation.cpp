@@ -145,9 +145,8 @@ nlohmann::json RetargetReport::to_json() const {
           {"solve_ms_per_frame", {{"mean", solve_ms}, {"p50", solve_ms_p50}, {"p95", solve_ms_p95}, {"max", solve_ms_max}}}};
 }
 
-std::string RetargetReport::summary() const {
-  std::string s = fmt::format("{} frames ({}), {} gaps\n", frames,
-                              lookahead < 0 ? std::string("offline") : fmt::format("lookahead {}", lookahead), gaps);
+std::string RetargetReport::constraint_summary() const {
+  std::string s;
   for (const ConstraintErrors& e : constraints)
     s += fmt::format("{:8} {:5} samples: direct {:.2f} cm / {:.1f} px (max {:.2f} / {:.1f}), "
                      "start {:.2f} cm / {:.1f} px, retargeted {:.2f} cm / {:.1f} px (max {:.2f} / {:.1f})\n",
@@ -156,6 +155,13 @@ std::string RetargetReport::summary() const {
   s += fmt::format("joint velocity correlation {:.3f}; {} planted stretches drift {:.2f} cm (max {:.2f}); "
                    "joints moved {:.2f} cm from direct transfer\n",
                    velocity_correlation, contacts, foot_drift_cm, foot_drift_cm_max, joint_change_cm);
+  return s;
+}
+
+std::string RetargetReport::summary() const {
+  std::string s = fmt::format("{} frames ({}), {} gaps\n", frames,
+                              lookahead < 0 ? std::string("offline") : fmt::format("lookahead {}", lookahead), gaps);
+  s += constraint_summary();
   s += fmt::format("solve {:.2f} ms per frame (p50 {:.2f}, p95 {:.2f}, max {:.2f})\n", solve_ms, solve_ms_p50,
                    solve_ms_p95, solve_ms_max);
   return s;

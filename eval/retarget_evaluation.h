@@ -40,6 +40,7 @@ struct RetargetReport {
   double solve_ms = 0, solve_ms_p50 = 0, solve_ms_p95 = 0, solve_ms_max = 0;  // per frame
   nlohmann::json to_json() const;
   std::string summary() const;
+  std::string constraint_summary() const;  // the constraint and foot lines of summary()
 };
 
 // The same figures gathered frame by frame, as a stream is retargeted (the Retarget stage's

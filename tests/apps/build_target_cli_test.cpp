@@ -133,6 +133,9 @@ TEST_F(RenderRunCli, DrawsTheTargetInPlaceOfTheDancerSideBySide) {
     return nlohmann::json::parse(in);
   }();
   EXPECT_THAT(s.dump(), HasSubstr("render"));
+  // The run reports how well the target kept the constraints (the dancer's planted feet).
+  ASSERT_TRUE(s.contains("retarget"));
+  EXPECT_EQ(s["retarget"]["frames"], 24);
 }
 
 TEST_F(RenderRunCli, DamagedOrMissingTargetIsAClearError) {
