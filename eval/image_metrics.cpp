@@ -44,24 +44,37 @@ void check(const char* metric, const cv::Mat& a, const cv::Mat& b, const cv::Mat
 constexpr double C1 = (0.01 * 255) * (0.01 * 255);
 constexpr double C2 = (0.03 * 255) * (0.03 * 255);
 
-cv::Mat gaussian(const cv::Mat& m) {
-  cv::Mat out;
+void gaussian(const cv::Mat& m, cv::Mat& out) {
   cv::GaussianBlur(m, out, {11, 11}, 1.5, 1.5, cv::BORDER_REFLECT_101);
-  return out;
 }
 
-SsimStats::Plane plane_of(cv::Mat x) {
-  SsimStats::Plane p;
-  p.mean = gaussian(x);
-  p.variance = gaussian(x.mul(x)) - p.mean.mul(p.mean);
-  p.x = std::move(x);
-  return p;
+// Large fresh buffers cost page faults on first touch, which dominate a frame's scoring when a
+// video is scored frame after frame: the intermediates are kept per thread and reused.
+struct Scratch {
+  cv::Mat wide, product, blurred;
+};
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+// Mean and variance of p.x, into p's own buffers.
+void fill_moments(SsimStats::Plane& p) {
+  Scratch& s = scratch();
+  gaussian(p.x, p.mean);
+  cv::multiply(p.x, p.x, s.product);
+  gaussian(s.product, p.variance);
+  cv::multiply(p.mean, p.mean, s.product);
+  cv::subtract(p.variance, s.product, p.variance);
 }
 
 // The mean SSIM map of two planes over the mask's non-zero pixels (all if empty); one pass, so
 // no map is stored.
 double mean_ssim(const SsimStats::Plane& a, const SsimStats::Plane& b, const cv::Mat& mask) {
-  const cv::Mat cross = gaussian(a.x.mul(b.x));
+  Scratch& s = scratch();
+  cv::multiply(a.x, b.x, s.product);
+  gaussian(s.product, s.blurred);
+  const cv::Mat& cross = s.blurred;
   double total = 0;
   int64_t n = 0;
   for (int r = 0; r < cross.rows; ++r) {
@@ -82,33 +95,35 @@ double mean_ssim(const SsimStats::Plane& a, const SsimStats::Plane& b, const cv:
   return total / double(n);
 }
 
-cv::Mat luminance(const cv::Mat& m) {
-  cv::Mat grey;
+void luminance(const cv::Mat& m, cv::Mat& grey) {
   if (m.channels() == 3) {
     // BT.601 luma on the exact values, not rounded to 8 bits as cv::cvtColor would.
-    cv::Mat f;
+    cv::Mat& f = scratch().wide;
     m.convertTo(f, CV_64F);
     cv::transform(f, grey, cv::Matx13d(0.114, 0.587, 0.299));
   } else {
     m.convertTo(grey, CV_64F);
   }
-  return grey;
 }
 
 }  // namespace
 
-SsimStats ssim_stats(const cv::Mat& image, bool colour) {
+void ssim_stats(const cv::Mat& image, bool colour, SsimStats& stats) {
   check_image("ssim: ", image);
-  SsimStats stats;
-  if (!colour || image.channels() == 1) {
-    stats.planes.push_back(plane_of(luminance(image)));
-    return stats;
+  stats.planes.resize(!colour || image.channels() == 1 ? 1 : 3);
+  if (stats.planes.size() == 1) {
+    luminance(image, stats.planes[0].x);
+  } else {
+    cv::Mat& f = scratch().wide;
+    image.convertTo(f, CV_64F);
+    for (int c = 0; c < 3; ++c) cv::extractChannel(f, stats.planes[c].x, c);
   }
-  cv::Mat f;
-  image.convertTo(f, CV_64F);
-  cv::Mat channels[3];
-  cv::split(f, channels);
-  for (cv::Mat& c : channels) stats.planes.push_back(plane_of(std::move(c)));
+  for (auto& p : stats.planes) fill_moments(p);
+}
+
+SsimStats ssim_stats(const cv::Mat& image, bool colour) {
+  SsimStats stats;
+  ssim_stats(image, colour, stats);
   return stats;
 }
 
@@ -131,13 +146,21 @@ double ssim(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask, bool colour
 
 double mse(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
   check("mse", a, b, mask);
-  cv::Mat d;
-  cv::absdiff(a, b, d);
-  d.convertTo(d, CV_64F);
-  const cv::Scalar per_channel = cv::mean(d.mul(d), mask);
-  double sum = 0;
-  for (int c = 0; c < a.channels(); ++c) sum += per_channel[c];
-  return sum / a.channels();
+  // Integer sums: exact, and no image-sized temporaries.
+  const int values = a.cols * a.channels();
+  int64_t total = 0, pixels = 0;
+  for (int r = 0; r < a.rows; ++r) {
+    const uint8_t* pa = a.ptr<uint8_t>(r);
+    const uint8_t* pb = b.ptr<uint8_t>(r);
+    const uint8_t* m = mask.empty() ? nullptr : mask.ptr<uint8_t>(r);
+    for (int i = 0; i < values; ++i) {
+      if (m && !m[i / a.channels()]) continue;
+      const int d = int(pa[i]) - int(pb[i]);
+      total += d * d;
+    }
+    pixels += m ? cv::countNonZero(cv::Mat(1, a.cols, CV_8UC1, const_cast<uint8_t*>(m))) : a.cols;
+  }
+  return double(total) / (double(pixels) * a.channels());
 }
 
 double psnr(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {

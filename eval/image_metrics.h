@@ -26,6 +26,8 @@ struct SsimStats {
   std::vector<Plane> planes;
 };
 SsimStats ssim_stats(const cv::Mat& image, bool colour = false);
+// The same into `stats`, reusing its buffers (a video's frames are all of one size).
+void ssim_stats(const cv::Mat& image, bool colour, SsimStats& stats);
 // Exactly ssim(a, b, mask, colour) for the images the stats were made of.
 double ssim(const SsimStats& a, const SsimStats& b, const cv::Mat& mask = {});
 

@@ -30,10 +30,11 @@ class ReferenceReader {
   ReferenceReader(const VideoScoreInputs& in, const VideoScoreOptions& options) : in_(in), options_(options) {}
 
   // The next frame, with its SSIM statistics if `scoring`; false at the end of the reference.
+  // `f`'s buffers are reused: a frame's first touch of fresh memory costs more than scoring it.
   bool read(RefFrame& f, bool scoring) {
     if (done_) return false;
     io::FrameMeta meta;
-    f = {};
+    f.empty_mask = false;
     if (!in_.ref.read(f.bgr, meta)) {
       done_ = true;
       check_mask_ends();
@@ -42,7 +43,7 @@ class ReferenceReader {
     f.j = next_++;
     if (options_.on_frame) options_.on_frame(f.bgr, true);
     if (in_.mask) read_mask(f);
-    if (scoring && !f.empty_mask) f.stats = ssim_stats(f.bgr, options_.colour);
+    if (scoring && !f.empty_mask) ssim_stats(f.bgr, options_.colour, f.stats);
     return true;
   }
   bool done() const { return done_; }
@@ -50,7 +51,7 @@ class ReferenceReader {
 
  private:
   void read_mask(RefFrame& f) {
-    cv::Mat m;
+    cv::Mat& m = mask_;
     io::FrameMeta meta;
     if (!in_.mask->read(m, meta))
       throw InputError(in_.mask_name + ": ends at frame " + std::to_string(f.j) + ", but " + in_.ref_name +
@@ -58,9 +59,8 @@ class ReferenceReader {
     if (m.size() != f.bgr.size())
       throw InputError(in_.mask_name + ": frame " + std::to_string(f.j) + " is " + size_text(m.cols, m.rows) +
                        ", but " + in_.ref_name + " is " + size_text(f.bgr.cols, f.bgr.rows));
-    cv::Mat black;
-    cv::inRange(m, cv::Scalar::all(0), cv::Scalar::all(0), black);
-    cv::bitwise_not(black, f.mask);
+    cv::inRange(m, cv::Scalar::all(0), cv::Scalar::all(0), black_);
+    cv::bitwise_not(black_, f.mask);
     f.empty_mask = cv::countNonZero(f.mask) == 0;
   }
 
@@ -75,13 +75,15 @@ class ReferenceReader {
 
   const VideoScoreInputs& in_;
   const VideoScoreOptions& options_;
+  cv::Mat mask_, black_;
   int64_t next_ = 0;
   bool done_ = false;
 };
 
 // Compares prediction frame k with the candidates in the ring and fills its score.
+// `stats` is a buffer for the prediction's SSIM statistics.
 FrameScore score_frame(int64_t k, const cv::Mat& pred, const std::deque<RefFrame>& ring,
-                       const VideoScoreOptions& options) {
+                       const VideoScoreOptions& options, SsimStats& stats) {
   FrameScore s;
   s.k = k;
   if (ring.empty()) {
@@ -90,10 +92,11 @@ FrameScore score_frame(int64_t k, const cv::Mat& pred, const std::deque<RefFrame
   }
   s.status = FrameScore::Status::empty_mask;
   const RefFrame* best = nullptr;
-  SsimStats stats;
+  bool have_stats = false;
   for (const RefFrame& f : ring) {
     if (f.empty_mask) continue;
-    if (stats.planes.empty()) stats = ssim_stats(pred, options.colour);
+    if (!have_stats) ssim_stats(pred, options.colour, stats);
+    have_stats = true;
     const double v = ssim(stats, f.stats, f.mask);
     if (!best || v > s.ssim) {
       best = &f;
@@ -172,19 +175,31 @@ VideoScoreReport score_videos(const VideoScoreInputs& in, const VideoScoreOption
 
   ReferenceReader refs(in, options);
   std::deque<RefFrame> ring;
+  std::vector<RefFrame> spare;  // frames that left the window, their buffers kept for reuse
+  const auto leave = [&](int64_t first) {
+    while (!ring.empty() && ring.front().j < first) {
+      spare.push_back(std::move(ring.front()));
+      ring.pop_front();
+    }
+  };
+  cv::Mat pred;
+  SsimStats pred_stats;
   for (int64_t k = 0;; ++k) {
-    cv::Mat pred;
     io::FrameMeta meta;
     if (!in.pred.read(pred, meta)) break;
     if (options.on_frame) options.on_frame(pred, false);
     const CandidateRange want = candidate_range(k, options.window, -1);
     while (!refs.done() && refs.next() <= want.last) {
       RefFrame f;
+      if (!spare.empty()) {
+        f = std::move(spare.back());
+        spare.pop_back();
+      }
       if (refs.read(f, true)) ring.push_back(std::move(f));
-      while (!ring.empty() && ring.front().j < want.first) ring.pop_front();
+      leave(want.first);
     }
-    while (!ring.empty() && ring.front().j < want.first) ring.pop_front();
-    report.frames.push_back(score_frame(k, pred, ring, options));
+    leave(want.first);
+    report.frames.push_back(score_frame(k, pred, ring, options, pred_stats));
     if (options.progress) options.progress(k + 1);
   }
   ring.clear();
@@ -313,7 +328,7 @@ std::string VideoScoreReport::summary() const {
        std::to_string(count(FrameScore::Status::empty_mask)) + "; reference frames past every window " +
        std::to_string(ref_unused) + "\n";
   const auto line = [&](const char* name, const std::optional<MetricSummary>& m, const char* spec) {
-    s += std::string("  ") + name;
+    s += std::string("  ") + name + "  ";
     s += m ? "mean " + format(m->mean, spec) + "  median " + format(m->median, spec) + "  min " +
                  format(m->min, spec) + "  max " + format(m->max, spec) + "\n"
            : "no frame scored\n";
