@@ -11,3 +11,9 @@ target_compile_definitions(doppel_apps PUBLIC DOPPEL_VERSION="${PROJECT_VERSION}
 add_executable(doppel main.cpp)
 target_link_libraries(doppel PRIVATE doppel::apps)
 set_target_properties(doppel PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+
+# learned_metrics.cpp adapts user-supplied ONNX models (LPIPS, I3D) with Debian's libonnx-dev
+# protobuf classes before detect/ runs them.
+find_package(Protobuf REQUIRED)
+find_package(ONNX REQUIRED)
+target_link_libraries(doppel_apps PRIVATE onnx onnx_proto)
