@@ -20,6 +20,7 @@ void add_eval_fit_command(CLI::App& root);
 void add_retarget_command(CLI::App& root);
 void add_build_target_command(CLI::App& root);
 void add_bench_latency_command(CLI::App& root);
+void add_eval_command(CLI::App& root);
 void add_synth_command(CLI::App& root);
 
 }  // namespace doppel::apps

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   doppel::apps::add_retarget_command(app);
   doppel::apps::add_build_target_command(app);
   doppel::apps::add_bench_latency_command(app);
+  doppel::apps::add_eval_command(app);
   doppel::apps::add_synth_command(app);
   try {
     app.parse(argc, argv);
