@@ -48,9 +48,11 @@ PlacedObject place_object(const body::BodyModel& model, const body::ShapedBody& 
   const render::CameraBody posed = render::pose_in_camera(model, body, poses[peak], camera_from_motion);
   const std::vector<render::BodyPart> parts = render::vertex_parts(model);
   const render::BodyPart part = render::joint_part(joint);
+  // Only the render faces' vertices are posed (render/body_overlay.h).
   double extent = 0;
-  for (size_t v = 0; v < parts.size(); ++v)
-    if (parts[v] == part) extent = std::max(extent, (posed.vertices[v] - at[peak]).dot(reach));
+  for (const auto& tri : model.mesh().triangles)
+    for (int v : tri)
+      if (parts[v] == part) extent = std::max(extent, (posed.vertices[v] - at[peak]).dot(reach));
 
   SynthRandom r(seed, kObjectStream + static_cast<uint64_t>(motion_index));
   PlacedObject out;

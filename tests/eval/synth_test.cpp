@@ -249,6 +249,10 @@ TEST_F(SynthTest, BoxContactIsAConstraintOnTheSourceJoint) {
   const json camera = json::parse(read_text(dir / "camera.json"));
   ASSERT_EQ(camera["objects"].size(), 1u);
   EXPECT_EQ(camera["objects"][0]["kind"], "box");
+  // Its near face is at most an open hand's length beyond the wrist at the contact: the hand touches it.
+  const double gap = (*entries[0].position - vec(camera["objects"][0]["face_bottom"])).dot(vec(camera["objects"][0]["facing"]));
+  EXPECT_GT(gap, 0.03);
+  EXPECT_LT(gap, 0.25);
 }
 
 TEST_F(SynthTest, MissingTakeAndUnwritableFolderAreClearErrors) {
