@@ -7,7 +7,7 @@ export DOPPEL_SHARED ?= $(abspath ../shared)
 DEMO_INPUT ?= $(DOPPEL_SHARED)/data/real/dance_1080p30.mp4
 DEMO_TARGET ?= $(DOPPEL_SHARED)/data/real/apose/iper_001_11_1_0000.jpg
 
-.PHONY: all setup build demo test bench asan tsan fuzz format clean
+.PHONY: all setup build demo test bench bench-paper asan tsan fuzz format clean
 
 all: build
 
@@ -36,23 +36,33 @@ bench: build
 	@mkdir -p out
 	scripts/bench.sh build/release out/bench
 
+# The paper's protocol on the synthetic paired benchmark (configs/synth.toml: four actors, four
+# motions): every ordered pair and motion through the whole pipeline, for the method and its three
+# ablations; tables in out/bench-paper/report/paper.md (and .json).
+bench-paper: build
+	@mkdir -p out/bench-paper
+	build/release/bin/doppel synth --out out/bench-paper/data
+	build/release/bin/doppel bench-paper --data out/bench-paper/data --report out/bench-paper/report
+
 # The test suite under AddressSanitizer + UndefinedBehaviorSanitizer. Left out: the WholeClip
 # runs of the tracker through every frame of every real clip (the same code as the short detect
-# tests, over ~1200 frames), and build-target on five of the seven real photos (the same code as
-# on the other two).
+# tests, over ~1200 frames), build-target on five of the seven real photos (the same code as
+# on the other two), and the small bench-paper run (eight runs of the pipeline the run tests
+# already check).
 asan: setup
 	@cmake --preset asan >/dev/null
 	@cmake --build --preset asan -j $(JOBS)
-	ctest --preset asan -j $(JOBS) -E '^WholeClip\.|^RealPhotos/BuildTargetPhoto\..*/iper_0(01_19|09|10|12|19)_' --no-tests=error
+	ctest --preset asan -j $(JOBS) -E '^WholeClip\.|^RealPhotos/BuildTargetPhoto\..*/iper_0(01_19|09|10|12|19)_|^BenchPaperCli\.Scores' --no-tests=error
 
 # The pipeline (stream and end-to-end tests) under ThreadSanitizer. Left out: the whole-clip runs
 # (Conservation, WholeClip: they only repeat the threading the others exercise, at 20x the cost)
-# the commands that run no pipeline (eval-fit, retarget, build-target: one thread), and the bad
-# settings and damaged target refused before any pipeline starts.
+# the commands that run no pipeline (eval-fit, retarget, build-target, eval, synth: one thread),
+# bench-paper (the run tests' pipeline, eight times over), and the bad settings, flags and
+# damaged target refused before any pipeline starts.
 tsan: setup
 	@cmake --preset tsan >/dev/null
 	@cmake --build --preset tsan -j $(JOBS)
-	ctest --preset tsan -j $(JOBS) -L '^(stream|apps)$$' -E '^(Conservation|WholeClip|EvalFitCli|RetargetCli|BuildTargetCli|RealPhotos/BuildTargetPhoto)\.|^RenderRunCli\.DamagedOrMissing|^FitCli\.BadFitSettings' --no-tests=error
+	ctest --preset tsan -j $(JOBS) -L '^(stream|apps)$$' -E '^(Conservation|WholeClip|EvalFitCli|RetargetCli|BuildTargetCli|RealPhotos/BuildTargetPhoto|EvalCli|SynthCli|BenchPaperCli)\.|^RenderRunCli\.DamagedOrMissing|^FitCli\.BadFitSettings|^BenchLatencyCli\.BadFlags' --no-tests=error
 
 # libFuzzer on every fuzz target for FUZZ_SECONDS each (clang).
 FUZZ_SECONDS ?= 60

@@ -22,5 +22,6 @@ void add_build_target_command(CLI::App& root);
 void add_bench_latency_command(CLI::App& root);
 void add_eval_command(CLI::App& root);
 void add_synth_command(CLI::App& root);
+void add_bench_paper_command(CLI::App& root);
 
 }  // namespace doppel::apps

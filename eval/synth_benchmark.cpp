@@ -236,7 +236,7 @@ class Generator {
     Actor& actor = actors_[clip.actor];
     const fs::path dir = out_ / "clips" / clip.name;
     ClipWriter writer(dir, camera_, config_.fps, camera_json(camera_, scene, objects));
-    if (placed) write_json_file(dir / "constraints.json", constraints_json(placed->contact, placed->object.kind));
+    if (placed) write_json_file(dir / "constraints.json", constraints_json(placed->contact, placed->object.kind, camera_));
     const std::vector<solver::FootContacts> contacts = clip_contacts(*actor.feet, poses, config_.fps, scene.camera_height);
     const Eigen::Matrix3d camera_from_motion = solver::camera_from_motion();
     const int frames = static_cast<int>(poses.size());

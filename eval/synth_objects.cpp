@@ -69,13 +69,15 @@ PlacedObject place_object(const body::BodyModel& model, const body::ShapedBody& 
   return out;
 }
 
-nlohmann::json constraints_json(const ObjectContact& c, const std::string& object_kind) {
+nlohmann::json constraints_json(const ObjectContact& c, const std::string& object_kind, const Camera& camera) {
+  Eigen::Vector2d pixel;
+  camera.project(c.position.data(), pixel.data());
   return {{"constraints",
            {{{"name", c.joint + " at the " + object_kind},
              {"joint", c.joint},
              {"frames", {c.first_frame, c.last_frame}},
-             {"kind", "3d"},
-             {"position", {c.position.x(), c.position.y(), c.position.z()}}}}}};
+             {"kind", "2d"},
+             {"position", {pixel.x(), pixel.y()}}}}}};
 }
 
 }  // namespace doppel::eval

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "body/body_model.h"
+#include "core/camera.h"
 #include "eval/synth_config.h"
 #include "eval/synth_scene.h"
 
@@ -33,7 +34,9 @@ struct PlacedObject {
 PlacedObject place_object(const body::BodyModel& model, const body::ShapedBody& body, const std::vector<body::Pose>& poses,
                           const SynthMotion& motion, const Scene& scene, uint64_t seed, int motion_index);
 
-// constraints.json for the contact: one "3d" constraint.
-nlohmann::json constraints_json(const ObjectContact& contact, const std::string& object_kind);
+// constraints.json for the contact: one "2d" constraint, the joint's pixel through `camera`. An
+// image constraint, not a 3D one: a monocular fit places the source only up to its depth, so a
+// point in the true camera frame is not where the fitted world has the object, while its pixel is.
+nlohmann::json constraints_json(const ObjectContact& contact, const std::string& object_kind, const Camera& camera);
 
 }  // namespace doppel::eval

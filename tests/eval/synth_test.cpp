@@ -240,17 +240,24 @@ TEST_F(SynthTest, BoxContactIsAConstraintOnTheSourceJoint) {
   const std::vector<io::ConstraintEntry> entries = io::read_constraints(dir / "constraints.json", context);
   ASSERT_EQ(entries.size(), 1u);
   EXPECT_EQ(entries[0].joint, "right_wrist");
-  ASSERT_TRUE(entries[0].position);
+  ASSERT_TRUE(entries[0].pixel);
   const std::vector<json> lines = truth(dir);
-  for (int64_t k = entries[0].first_frame; k <= entries[0].last_frame; ++k)
-    EXPECT_LT((vec(lines[k]["joints_3d"][body::right_wrist]) - *entries[0].position).norm(), 0.05) << k;
+  // The wrist over the contact frames: where the constraint puts it in the image, and in 3D the
+  // point the box's face is measured from.
+  Eigen::Vector3d contact = Eigen::Vector3d::Zero();
+  for (int64_t k = entries[0].first_frame; k <= entries[0].last_frame; ++k) {
+    const Eigen::Vector3d wrist = vec(lines[k]["joints_3d"][body::right_wrist]);
+    contact += wrist / static_cast<double>(entries[0].last_frame - entries[0].first_frame + 1);
+    const json& uv = lines[k]["joints_2d"][body::right_wrist];
+    EXPECT_LT((Eigen::Vector2d(uv[0], uv[1]) - *entries[0].pixel).norm(), 8.0) << k;  // 5 cm at its depth
+  }
   // The pair clips carry no constraint of their own: the target is scored against the source's.
   EXPECT_FALSE(fs::exists(out() / "clips" / "boxing_alice_in_bruno" / "constraints.json"));
   const json camera = json::parse(read_text(dir / "camera.json"));
   ASSERT_EQ(camera["objects"].size(), 1u);
   EXPECT_EQ(camera["objects"][0]["kind"], "box");
   // Its near face is at most an open hand's length beyond the wrist at the contact: the hand touches it.
-  const double gap = (*entries[0].position - vec(camera["objects"][0]["face_bottom"])).dot(vec(camera["objects"][0]["facing"]));
+  const double gap = (contact - vec(camera["objects"][0]["face_bottom"])).dot(vec(camera["objects"][0]["facing"]));
   EXPECT_GT(gap, 0.03);
   EXPECT_LT(gap, 0.25);
 }
