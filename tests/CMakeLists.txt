@@ -28,3 +28,7 @@ endforeach()
 target_link_libraries(test_render PRIVATE doppel::eval)
 target_link_libraries(test_solver PRIVATE doppel::eval)
 
+# The eval CLI test builds small ONNX stand-ins for the LPIPS and I3D networks.
+find_package(Protobuf REQUIRED)
+find_package(ONNX REQUIRED)
+target_link_libraries(test_apps PRIVATE onnx onnx_proto)
