@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 
 struct BenchPaperOptions {
   std::string data, report;
-  std::vector<std::string> variants;
+  std::vector<std::string> variants, motions;
   int views = 8, texture_size = 512;
   bool quiet = false;
   ConfigOptions config;
@@ -40,7 +40,7 @@ void bench_paper(const BenchPaperOptions& o) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::fprintf(stderr, "bench-paper [%6.1f s] %s\n", s, line.c_str());
   };
-  const PaperBenchOptions options{o.data, o.report, o.variants, o.views, o.texture_size};
+  const PaperBenchOptions options{o.data, o.report, o.variants, o.motions, o.views, o.texture_size};
   const eval::PaperTables tables = run_paper_benchmark(model, config, options, progress);
   const fs::path md = fs::path(o.report) / "paper.md", json = fs::path(o.report) / "paper.json";
   write_report(json.string(), tables.to_json());
@@ -63,6 +63,7 @@ void add_bench_paper_command(CLI::App& root) {
   std::string names;
   for (const PaperVariant& v : paper_variants()) names += fmt::format("\n  {:18} {}", v.name, v.meaning);
   cmd->add_option("--variant", opts->variants, "Run only these variants (repeatable; default all):" + names);
+  cmd->add_option("--motion", opts->motions, "Score only the pairs of these motions (repeatable; default all)");
   cmd->add_option("--views", opts->views, "build-target's --views for each actor's turn-around clip")
       ->capture_default_str()->check(CLI::Range(1, 64));
   cmd->add_option("--texture-size", opts->texture_size, "build-target's --texture-size")

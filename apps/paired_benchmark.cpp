@@ -1,5 +1,6 @@
 #include "apps/paired_benchmark.h"
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <map>
@@ -163,8 +164,12 @@ eval::PaperTables run_paper_benchmark(const body::BodyModel& model, const Config
   const std::map<std::string, Clip> clips = read_clips(options.data);
   std::vector<const Clip*> pairs;
   for (const auto& [name, clip] : clips)
-    if (clip.kind == "pair") pairs.push_back(&clip);
-  if (pairs.empty()) throw InputError((options.data / "manifest.json").string() + ": no pair clips to score");
+    if (clip.kind == "pair" && (options.motions.empty() || std::find(options.motions.begin(), options.motions.end(),
+                                                                       clip.motion) != options.motions.end()))
+      pairs.push_back(&clip);
+  if (pairs.empty())
+    throw InputError((options.data / "manifest.json").string() + ": no pair clips to score" +
+                     (options.motions.empty() ? "" : " of the motions asked for"));
   fs::create_directories(options.report / "targets");
   fs::create_directories(options.report / "videos");
 

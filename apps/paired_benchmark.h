@@ -27,6 +27,7 @@ const std::vector<PaperVariant>& paper_variants();
 struct PaperBenchOptions {
   std::filesystem::path data, report;
   std::vector<std::string> variants;  // names from paper_variants(); empty: all
+  std::vector<std::string> motions;   // only these motions' pairs; empty: all
   int views = 8, texture_size = 512;  // build-target's
 };
 
