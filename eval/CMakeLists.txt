@@ -1,6 +1,8 @@
 # Measuring doppel against known truth: synthetic landmarks from motion capture, fit and
-# retargeting metrics, image metrics, a synthetic textured target (and, later, the paired
-# benchmark). It runs the solvers' and the renderer's own code paths, so it sits above them.
+# retargeting metrics, image metrics under the paper's window of acceptance, a synthetic textured
+# target, the synthetic paired benchmark and the paper's tables. It runs the solvers' and the
+# renderer's own code paths, so it sits above them; what needs the whole pipeline (bench-paper's
+# runs) is in apps/.
 doppel_library(eval PUBLIC doppel::core doppel::io doppel::body doppel::solver doppel::render nlohmann_json::nlohmann_json)
 
 # The synthetic benchmark's defaults (configs/synth.toml) are embedded like configs/default.toml.
