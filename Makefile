@@ -47,12 +47,14 @@ bench-paper: build
 # The test suite under AddressSanitizer + UndefinedBehaviorSanitizer. Left out: the WholeClip
 # runs of the tracker through every frame of every real clip (the same code as the short detect
 # tests, over ~1200 frames), build-target on five of the seven real photos (the same code as
-# on the other two), and the small bench-paper run (eight runs of the pipeline the run tests
-# already check).
+# on the other two), the small bench-paper run and the latency run (the pipeline the run tests
+# already check; the latency run's threading is TSan's), and three convergence studies that
+# repeat the retargeting and shape costs over many solves (their code runs under ASan in the
+# shorter retarget and shape tests).
 asan: setup
 	@cmake --preset asan >/dev/null
 	@cmake --build --preset asan -j $(JOBS)
-	ctest --preset asan -j $(JOBS) -E '^WholeClip\.|^RealPhotos/BuildTargetPhoto\..*/iper_0(01_19|09|10|12|19)_|^BenchPaperCli\.Scores' --no-tests=error
+	ctest --preset asan -j $(JOBS) -E '^WholeClip\.|^RealPhotos/BuildTargetPhoto\..*/iper_0(01_19|09|10|12|19)_|^BenchPaperCli\.Scores|^BenchLatencyCli\.Reports|^RetargetStreaming\.HalfWindow|^RetargetWindow\.ReachesTheMinimum|^ShapeConsensus\.RecoversRandomShapes' --no-tests=error
 
 # The pipeline (stream and end-to-end tests) under ThreadSanitizer. Left out: the whole-clip runs
 # (Conservation, WholeClip: they only repeat the threading the others exercise, at 20x the cost)
