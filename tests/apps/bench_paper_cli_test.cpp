@@ -54,8 +54,10 @@ TEST(BenchPaperCli, ScoresTheSmallBenchmarkInThePapersTables) {
     const auto& feet = run["retarget"]["constraints"]["feet_3d"];
     ASSERT_GT(feet["samples"].get<int>(), 0);
     // The method holds the feet where the source's were planted, which direct transfer of a
-    // differently sized body misses; without the constraints they are not held.
-    if (run["variant"] == "method") EXPECT_LT(feet["retarget_px"]["mean"], feet["direct_px"]["mean"]);
+    // differently sized body misses.
+    if (run["variant"] == "method") {
+      EXPECT_LT(feet["retarget_px"]["mean"], feet["direct_px"]["mean"]);
+    }
     EXPECT_TRUE(fs::exists(dir / "report" / "videos" /
                            (run["motion"].get<std::string>() + "_" + run["target"].get<std::string>() + "_in_" +
                             run["source"].get<std::string>() + "__" + run["variant"].get<std::string>() + ".mkv")));

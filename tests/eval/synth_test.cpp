@@ -184,7 +184,9 @@ TEST_F(SynthTest, TruthIsSelfConsistent) {
         ++joints_in_image;
         joints_in_mask += near(static_cast<int>(v), static_cast<int>(u)) > 0;
       }
-      if (in_view) EXPECT_GT(cv::countNonZero(mask[k]), 0) << c["name"] << " frame " << k;
+      if (in_view) {
+        EXPECT_GT(cv::countNonZero(mask[k]), 0) << c["name"] << " frame " << k;
+      }
       // Feet in contact lie on the floor: where they sit on a flat foot, within 2 cm.
       const std::vector<double> rotations = [&] {
         std::vector<double> r;
