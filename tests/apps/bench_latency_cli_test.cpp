@@ -11,10 +11,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "body/body_model.h"
 #include "cli.h"
-#include "eval/synthetic_target.h"
-#include "io/target_file.h"
+#include "synthetic_target_file.h"
 
 namespace doppel::testing {
 namespace {
@@ -29,11 +27,7 @@ class BenchLatencyCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir();
-    const body::BodyModel model = body::BodyModel::load(body::BodyModel::default_dir());
-    TargetModel alice = eval::synthetic_target(model.shape(), eval::synthetic_texture(model, 128));
-    alice.name = "alice";
-    alice.doppel_version = DOPPEL_VERSION;
-    io::write_target(target(), alice);
+    write_synthetic_target(target(), 128);
     fs::create_directories(frames());
     cv::VideoCapture clip(shared("data/real/dance_1080p30.mp4").string());
     cv::Mat frame, small;

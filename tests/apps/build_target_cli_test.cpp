@@ -9,10 +9,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "body/body_model.h"
 #include "cli.h"
-#include "eval/synthetic_target.h"
-#include "io/target_file.h"
+#include "synthetic_target_file.h"
 
 namespace doppel::testing {
 namespace {
@@ -82,18 +80,12 @@ TEST(BuildTargetCli, BadInputIsAClearError) {
   EXPECT_THAT(r.err, HasSubstr("must end in .doppel"));
 }
 
-// One target for the run tests, written once: the default body wearing the synthetic texture (no
-// reference views, so every pixel comes from the median texture). build-target itself is tested
-// on the real photos above; here it would only cost minutes under the sanitizers.
+// One target for the run tests, written once (synthetic_target_file.h).
 class RenderRunCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir();
-    const body::BodyModel model = body::BodyModel::load(body::BodyModel::default_dir());
-    TargetModel alice = eval::synthetic_target(model.shape(), eval::synthetic_texture(model, 256));
-    alice.name = "alice";
-    alice.doppel_version = DOPPEL_VERSION;
-    io::write_target(target(), alice);
+    write_synthetic_target(target(), 256);
   }
   static void TearDownTestSuite() {
     delete dir_;
