@@ -23,6 +23,7 @@ struct BenchPaperOptions {
   std::string data, report;
   std::vector<std::string> variants, motions;
   int views = 8, texture_size = 512;
+  bool estimate_statures = false;
   bool quiet = false;
   ConfigOptions config;
 };
@@ -40,7 +41,8 @@ void bench_paper(const BenchPaperOptions& o) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::fprintf(stderr, "bench-paper [%6.1f s] %s\n", s, line.c_str());
   };
-  const PaperBenchOptions options{o.data, o.report, o.variants, o.motions, o.views, o.texture_size};
+  const PaperBenchOptions options{o.data,  o.report,       o.variants,
+                                  o.motions, o.views, o.texture_size, !o.estimate_statures};
   const eval::PaperTables tables = run_paper_benchmark(model, config, options, progress);
   const fs::path md = fs::path(o.report) / "paper.md", json = fs::path(o.report) / "paper.json";
   write_report(json.string(), tables.to_json());
@@ -68,14 +70,18 @@ void add_bench_paper_command(CLI::App& root) {
       ->capture_default_str()->check(CLI::Range(1, 64));
   cmd->add_option("--texture-size", opts->texture_size, "build-target's --texture-size")
       ->capture_default_str()->check(CLI::Range(64, 8192));
+  cmd->add_flag("--estimate-statures", opts->estimate_statures,
+                "Do not give the actors' true statures to the target builds and the source fits: both then "
+                "find bodies of about average size, as a single camera sees a body only up to scale");
   cmd->add_flag("-q,--quiet", opts->quiet, "Do not print progress and the tables on stderr");
   opts->config.add_to(*cmd);
   cmd->footer(
       "The paper's protocol (Gomes et al., IJCV 2021) on synthetic pairs. For every pair clip of the\n"
       "benchmark (target t performing motion m in source s's scene): t's target is built from its\n"
-      "turn-around clip (as `doppel build-target` does, with the clip's true focal length), the whole\n"
-      "pipeline (detect, fit, retarget, render: `doppel run --target`) runs on s's clip of m with that\n"
-      "target and s's constraints file, and the result is scored against the pair clip.\n"
+      "turn-around clip (as `doppel build-target` does, with the clip's true focal length and t's\n"
+      "stature), the whole pipeline (detect, fit, retarget, render: `doppel run --target`) runs on s's\n"
+      "clip of m with that target, s's stature (fit.stature) and s's constraints file, and the result\n"
+      "is scored against the pair clip.\n"
       "Tables, in the paper's layout: the end-effector constraint error in pixels, direct transfer\n"
       "(the source's pose on the target's body) vs retargeting, per motion and pair (its Table 2);\n"
       "SSIM, MSE and PSNR against the truth under the window of acceptance, whole frames and over\n"

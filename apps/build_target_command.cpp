@@ -4,6 +4,7 @@
 // silhouettes), deform the rest surface to the silhouettes, carry each view into the body's UV
 // space with what it saw, and write NAME.doppel (io/target_file.h).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -26,6 +27,7 @@ struct BuildTargetOptions {
   int views = 8;
   int texture_size = 1024;
   bool no_deform = false;
+  double stature = 0;
   bool quiet = false;
   ConfigOptions config;
 };
@@ -52,7 +54,8 @@ void build(const BuildTargetOptions& o) {
   if (out.has_parent_path() && !fs::is_directory(out.parent_path()))
     throw UsageError(o.out + ": the folder " + out.parent_path().string() + " does not exist");
   const body::BodyModel model = body::BodyModel::load(body::BodyModel::default_dir());
-  const TargetBuildOptions options{o.inputs, out.stem().string(), o.views, o.texture_size, !o.no_deform};
+  const TargetBuildOptions options{o.inputs, out.stem().string(), o.views, o.texture_size, !o.no_deform,
+                                   o.stature > 0 ? o.stature : std::nan("")};
   const TargetModel target = build_target_model(model, config, options, progress);
   write_target_model(out, model, target);
   for (const std::string& w : target.warnings) std::fprintf(stderr, "build-target: warning: %s\n", w.c_str());
@@ -74,6 +77,10 @@ void add_build_target_command(CLI::App& root) {
       ->capture_default_str()->check(CLI::Range(1, 64));
   cmd->add_option("--texture-size", opts->texture_size, "Side of the UV textures, pixels")
       ->capture_default_str()->check(CLI::Range(64, 8192));
+  cmd->add_option("--stature", opts->stature,
+                  "The target's height in metres, soles to crown, if known. Photos show a body only up to "
+                  "scale, so without it the target is of about average size (1.7 m)")
+      ->check(CLI::Range(0.5, 2.5));
   cmd->add_flag("--no-deform", opts->no_deform, "Keep the fitted shape's surface (no deformation to the silhouettes)");
   cmd->add_flag("-q,--quiet", opts->quiet, "Do not print progress on stderr");
   opts->config.add_to(*cmd);

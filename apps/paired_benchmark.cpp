@@ -39,13 +39,25 @@ struct Clip {
   double focal = 0;  // the camera's, pixels
 };
 
-// The benchmark's clips by name, each checked for the files the protocol reads.
-std::map<std::string, Clip> read_clips(const fs::path& data) {
+struct Benchmark {
+  std::map<std::string, Clip> clips;       // by name
+  std::map<std::string, double> statures;  // per actor, metres
+};
+
+// The benchmark's clips, each checked for the files the protocol reads, and its actors' statures.
+Benchmark read_benchmark(const fs::path& data) {
   const fs::path manifest_path = data / "manifest.json";
   const json manifest = read_json(manifest_path);
   if (manifest.value("format", "") != "doppel-synth")
     throw InputError(manifest_path.string() + ": not a benchmark written by `doppel synth` (format is not \"doppel-synth\")");
-  std::map<std::string, Clip> clips;
+  Benchmark benchmark;
+  std::map<std::string, Clip>& clips = benchmark.clips;
+  try {
+    for (const json& a : manifest.at("actors"))
+      benchmark.statures[a.at("name").get<std::string>()] = a.at("stature").get<double>();
+  } catch (const json::exception& e) {
+    throw InputError(manifest_path.string() + ": actors: " + e.what());
+  }
   try {
     for (const json& c : manifest.at("clips")) {
       Clip clip;
@@ -71,8 +83,11 @@ std::map<std::string, Clip> read_clips(const fs::path& data) {
     } catch (const json::exception& e) {
       throw InputError(camera.string() + ": " + e.what());
     }
+    if (!benchmark.statures.count(clip.actor))
+      throw InputError(fmt::format("{}: clip {} is of actor {}, who is not among the actors", manifest_path.string(), name,
+                                   clip.actor));
   }
-  return clips;
+  return benchmark;
 }
 
 const Clip& find_clip(const std::map<std::string, Clip>& clips, const std::string& name, const std::string& wanted_by) {
@@ -161,7 +176,8 @@ eval::PaperTables run_paper_benchmark(const body::BodyModel& model, const Config
     if (std::none_of(paper_variants().begin(), paper_variants().end(), [&](const PaperVariant& v) { return v.name == name; }))
       throw UsageError("--variant " + name + ": unknown (method, no_regularisation, no_constraints, no_view_selection)");
 
-  const std::map<std::string, Clip> clips = read_clips(options.data);
+  const Benchmark benchmark = read_benchmark(options.data);
+  const std::map<std::string, Clip>& clips = benchmark.clips;
   std::vector<const Clip*> pairs;
   for (const auto& [name, clip] : clips)
     if (clip.kind == "pair" && (options.motions.empty() || std::find(options.motions.begin(), options.motions.end(),
@@ -182,13 +198,19 @@ eval::PaperTables run_paper_benchmark(const body::BodyModel& model, const Config
     c.set(fmt::format("camera.focal={}", turn.focal));
     progress(fmt::format("target {}: building from {}", pair->actor, (turn.dir / "video.mkv").string()));
     TargetBuildOptions build{{(turn.dir / "video.mkv").string()}, pair->actor, options.views, options.texture_size, true};
+    if (options.given_statures) build.stature = benchmark.statures.at(pair->actor);
     TargetModel target = build_target_model(model, c, build, [&](const std::string& line) { progress("  " + line); });
     write_target_model(options.report / "targets" / (pair->actor + ".doppel"), model, target);
+    progress(fmt::format("target {}: stature {:.3f} m (truth {:.3f} m)", pair->actor, target.stature,
+                         benchmark.statures.at(pair->actor)));
     targets.emplace(pair->actor, std::move(target));
   }
 
   eval::PaperTables tables;
   tables.data = options.data.string();
+  tables.statures = options.given_statures ? "given" : "estimated";
+  for (const auto& [actor, target] : targets)
+    tables.targets.push_back({actor, benchmark.statures.at(actor), target.stature});
   for (const PaperVariant* v : variants) tables.variants.push_back(v->name);
   int done = 0;
   const int total = static_cast<int>(pairs.size() * variants.size());
@@ -199,6 +221,7 @@ eval::PaperTables run_paper_benchmark(const body::BodyModel& model, const Config
       progress(fmt::format("run {}/{}: {} onto {} ({}), {}", ++done, total, source.name, pair->actor, pair->motion, v->name));
       Config c = config;
       for (const std::string& o : v->overrides) c.set(o);
+      if (options.given_statures) c.set(fmt::format("fit.stature={}", benchmark.statures.at(pair->source_actor)));
       const fs::path out = options.report / "videos" / (pair->name + "__" + v->name + ".mkv");
       const RunOutcome outcome = run_pipeline(model, targets.at(pair->actor), c, source, out);
       eval::PairRun run;

@@ -29,6 +29,9 @@ struct PaperBenchOptions {
   std::vector<std::string> variants;  // names from paper_variants(); empty: all
   std::vector<std::string> motions;   // only these motions' pairs; empty: all
   int views = 8, texture_size = 512;  // build-target's
+  // Give each actor's true stature to the target build and to the source fit (`build-target
+  // --stature`, fit.stature), as a user who measured them would; false: both estimate it.
+  bool given_statures = true;
 };
 
 // Writes report/targets/ACTOR.doppel and report/videos/PAIR__VARIANT.mkv on the way. Throws

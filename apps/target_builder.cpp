@@ -8,6 +8,7 @@
 
 #include "apps/target_views.h"
 #include "body/mesh_export.h"
+#include "body/shape_fit.h"
 #include "core/error.h"
 #include "detect/pose_tracker.h"
 #include "io/target_file.h"
@@ -32,6 +33,7 @@ TargetModel build_target_model(const body::BodyModel& model, const Config& confi
   detect::PoseTrackerOptions tracking = detect::pose_tracker_options(config);
   detect::PoseTracker tracker(tracking);
   const solver::CameraOptions camera = solver::fit_stage_options(config, model).camera;
+  if (!std::isnan(options.stature)) body::shape_of_stature(model, options.stature);  // before the long part
 
   int skipped = 0;
   std::vector<TargetFrame> frames = choose_target_frames(options.inputs, options.views, tracker, skipped, progress);
@@ -44,6 +46,7 @@ TargetModel build_target_model(const body::BodyModel& model, const Config& confi
     inputs.push_back({camera.make(f.image.cols, f.image.rows), f.landmarks, f.landmarks.mask, f.source});
   solver::TargetFitOptions fit_options;
   fit_options.deform = options.deform;
+  fit_options.stature = options.stature;
   const solver::TargetFitResult fit = solver::fit_target(model, inputs, fit_options, progress);
 
   TargetModel target;

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,7 @@ struct TargetBuildOptions {
   int views = 8;
   int texture_size = 1024;
   bool deform = true;
+  double stature = std::numeric_limits<double>::quiet_NaN();  // metres, if known (the scale)
 };
 
 // [detect] and [camera] of `config` as build-target reads them. Throws InputError when no input

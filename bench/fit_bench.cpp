@@ -72,7 +72,7 @@ void BM_ShapeConsensusOverTwoSeconds(benchmark::State& state) {
   for (auto _ : state) {
     ShapeConsensus consensus;
     for (size_t k = 0; k < 60 && k < w.frames.size(); ++k) consensus.add(w.frames[k]);
-    benchmark::DoNotOptimize(consensus.estimate(w.model, w.model.shapes().defaults()));
+    benchmark::DoNotOptimize(consensus.estimate(w.model, w.model.shapes().defaults()).shape);
   }
 }
 BENCHMARK(BM_ShapeConsensusOverTwoSeconds)->Unit(benchmark::kMillisecond);

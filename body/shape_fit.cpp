@@ -4,6 +4,9 @@
 #include <vector>
 
 #include <ceres/ceres.h>
+#include <fmt/format.h>
+
+#include "core/error.h"
 
 namespace doppel::body {
 namespace {
@@ -86,6 +89,17 @@ Eigen::VectorXd fit_shape(const BodyModel& model, const ShapeGoal& goal, Eigen::
   solver.num_threads = 1;
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
+  return beta;
+}
+
+Eigen::VectorXd shape_of_stature(const BodyModel& model, double stature, Eigen::VectorXd start) {
+  ShapeGoal goal;
+  goal.stature = stature;
+  const Eigen::VectorXd beta = fit_shape(model, goal, std::move(start));
+  if (const double reached = model.shape(beta).stature; std::abs(reached - stature) > 0.01)
+    throw UsageError(fmt::format("a stature of {:.2f} m is beyond the body model's shape space (the nearest it reaches "
+                                 "is {:.2f} m)",
+                                 stature, reached));
   return beta;
 }
 

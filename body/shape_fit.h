@@ -40,4 +40,7 @@ struct ShapeFitOptions {
 Eigen::VectorXd fit_shape(const BodyModel& model, const ShapeGoal& goal, Eigen::VectorXd start = {},
                           const ShapeFitOptions& options = {});
 
+// The β nearest `start` (the defaults if empty) whose stature is `stature` metres.
+Eigen::VectorXd shape_of_stature(const BodyModel& model, double stature, Eigen::VectorXd start = {});
+
 }  // namespace doppel::body

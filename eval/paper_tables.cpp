@@ -75,11 +75,24 @@ nlohmann::json PaperTables::to_json() const {
                          {"person_ssim", summary_json(r.person_ssim)},
                          {"person_mse", summary_json(r.person_mse)},
                          {"seconds", r.seconds}});
-  return {{"data", data}, {"variants", variants}, {"runs", runs_json}};
+  nlohmann::json targets_json = nlohmann::json::array();
+  for (const PaperTarget& t : targets)
+    targets_json.push_back({{"actor", t.actor}, {"stature_true_m", t.stature_true}, {"stature_built_m", t.stature_built}});
+  return {{"data", data}, {"statures", statures}, {"targets", targets_json}, {"variants", variants}, {"runs", runs_json}};
 }
 
 std::string PaperTables::markdown() const {
   std::string s = fmt::format("# doppel bench-paper on {}\n\n", data);
+  if (!statures.empty())
+    s += statures == "given"
+             ? "The actors' statures were given (the source fit's `fit.stature`, `build-target --stature`).\n\n"
+             : "The actors' statures were estimated (a single camera sees a body only up to scale).\n\n";
+  if (!targets.empty()) {
+    s += "| target | stature, truth (m) | stature, built (m) |\n|---|---:|---:|\n";
+    for (const PaperTarget& t : targets)
+      s += fmt::format("| {} | {:.3f} | {:.3f} |\n", t.actor, t.stature_true, t.stature_built);
+    s += "\n";
+  }
   s += "## Constraint error, direct transfer vs retargeting (the paper's Table 2)\n\n";
   s += "End-effector distance to its constraint in the image (feet planted where the source's were, the\n"
        "hand on the object), over every constrained frame, in pixels.\n\n";

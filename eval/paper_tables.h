@@ -35,8 +35,15 @@ struct PairRun {
   double retarget_px() const;
 };
 
+struct PaperTarget {
+  std::string actor;
+  double stature_true = 0, stature_built = 0;  // metres
+};
+
 struct PaperTables {
-  std::string data;  // the benchmark folder
+  std::string data;      // the benchmark folder
+  std::string statures;  // "given" (the actors' true statures were the runs' scale) or "estimated"
+  std::vector<PaperTarget> targets;
   std::vector<std::string> variants;
   std::vector<PairRun> runs;
 

@@ -1,7 +1,10 @@
 #include "solver/fit_stage.h"
 
+#include <cmath>
+
 #include <fmt/format.h>
 
+#include "body/shape_fit.h"
 #include "body/shape_spec.h"
 #include "core/error.h"
 #include "solver/types.h"
@@ -66,6 +69,11 @@ FitStageOptions fit_stage_options(const Config& config, const BodyModel& model) 
   o.hold_seconds = config.get_double("fit.hold_seconds", 0, 1e6);
   if (const std::string spec = config.get_string("fit.shape"); !spec.empty())
     o.shape = parse_shape(model.shapes(), spec);
+  if (const double stature = config.get_double("fit.stature", 0, 3); stature > 0) {
+    if (o.shape) throw UsageError("fit.stature and fit.shape are both set: a given shape has its own stature");
+    body::shape_of_stature(model, stature);  // throws, naming the reach, when no shape is that tall
+    o.stature = stature;
+  }
   if (config.get_bool("fit.smoothing")) {
     SmoothingOptions s;
     s.window_seconds = config.get_double("fit.smoothing_window", 0.1, 60);
@@ -84,8 +92,14 @@ FitStageOptions fit_stage_options(const Config& config, const BodyModel& model) 
 }
 
 FitStage::FitStage(const BodyModel& model, const FitStageOptions& options)
-    : model_(model), options_(options), shape_(options.shape ? *options.shape : model.shapes().defaults()),
-      frozen_(options.shape.has_value() || options.shape_seconds <= 0) {}
+    : model_(model),
+      options_(options),
+      shape_(options.shape     ? *options.shape
+             : options.stature ? body::shape_of_stature(model, *options.stature)
+                               : model.shapes().defaults()),
+      frozen_(options.shape.has_value() || options.shape_seconds <= 0),
+      // Until the consensus measures the landmarks, take them to be of the default body's size.
+      landmark_scale_(options.stature && !options.shape ? *options.stature / model.shape().stature : 1) {}
 
 FitStage::~FitStage() = default;
 
@@ -127,13 +141,19 @@ FitStage::Fitted FitStage::fit(const FramePacket& packet) {
   if (!packet.pose || !packet.pose->present) {
     why = "no person in view";
   } else {
-    const Observation o = observe(*packet.pose, fitter_->camera(), options_.min_visibility);
+    const Observation seen = observe(*packet.pose, fitter_->camera(), options_.min_visibility);
+    Observation o = seen;
+    for (Eigen::Vector3d& p : o.world) p *= landmark_scale_;
     PoseFitResult r = fitter_->fit(o, recent ? &*last_good_ : nullptr);
     if (r.ok) {
       if (!frozen_) {
-        consensus_.add(o);
+        consensus_.add(seen);
         if (t - *first_time_ >= options_.shape_seconds) {
-          shape_ = consensus_.estimate(model_, shape_);
+          const ShapeConsensus::Estimate estimate =
+              consensus_.estimate(model_, shape_, options_.stature.value_or(std::nan("")));
+          shape_ = estimate.shape;
+          for (Eigen::Vector3d& p : o.world) p *= estimate.landmark_scale / landmark_scale_;
+          landmark_scale_ = estimate.landmark_scale;
           fitter_->set_shape(shape_);
           frozen_ = true;
           // This frame is the first on the frozen shape.

@@ -40,6 +40,7 @@ struct FitStageOptions {
   double min_visibility = 0.3;   // landmarks below this are not used
   double shape_seconds = 2.0;    // length of the shape consensus; then the shape is frozen
   std::optional<Eigen::VectorXd> shape;  // given: used from the first frame, never re-estimated
+  std::optional<double> stature;  // the actor's height in metres, if known: the scale of the consensus
   double hold_seconds = 0.5;     // how long a last good pose stands in for missing ones
   std::optional<SmoothingOptions> smoothing;  // none: each frame's fit as it is
   ContactOptions contacts;
@@ -80,6 +81,7 @@ class FitStage : public Stage {
   ShapeConsensus consensus_;
   Eigen::VectorXd shape_;
   bool frozen_ = false;
+  double landmark_scale_ = 1;  // the world landmarks' metres to the shape's (ShapeConsensus::Estimate)
   std::optional<double> first_time_;
   std::optional<body::Pose> last_good_;
   double last_good_time_ = 0;

@@ -63,7 +63,8 @@ void ShapeConsensus::add(const Observation& o) {
   if (last_.size() > 2) last_.erase(last_.begin());
 }
 
-Eigen::VectorXd ShapeConsensus::estimate(const BodyModel& model, const Eigen::VectorXd& start) const {
+ShapeConsensus::Estimate ShapeConsensus::estimate(const BodyModel& model, const Eigen::VectorXd& start,
+                                                  double stature) const {
   // Per coordinate, a second difference of independent noise of variance σ² has variance 6σ²;
   // a squared distance between two noisy landmarks gains 2σ² per coordinate.
   double noise2 = 0;  // σ²
@@ -84,10 +85,18 @@ Eigen::VectorXd ShapeConsensus::estimate(const BodyModel& model, const Eigen::Ve
   }
   bool any = !goal.distances.empty();
   for (double l : goal.bone_lengths) any = any || !std::isnan(l);
-  if (!any) return start;
+  if (!any) return {std::isnan(stature) ? start : shape_of_stature(model, stature, start), 1};
   ShapeFitOptions options;
   options.tolerance = 0.005;  // a median of noisy landmarks is good to millimetres at best
-  return fit_shape(model, goal, start, options);
+  const Eigen::VectorXd proportions = fit_shape(model, goal, start, options);
+  if (std::isnan(stature)) return {proportions, 1};
+  // The landmarks' lengths are metric only for a body of average size (the detector cannot see
+  // depth): keep their proportions, at the scale the given stature sets.
+  const double scale = stature / model.shape(proportions).stature;
+  for (double& l : goal.bone_lengths) l *= scale;  // NaN stays NaN
+  for (JointDistance& d : goal.distances) d.metres *= scale;
+  goal.stature = stature;
+  return {fit_shape(model, goal, proportions, options), scale};
 }
 
 }  // namespace doppel::solver

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <vector>
 
 #include "body/body_model.h"
@@ -33,9 +34,17 @@ class ShapeConsensus {
   void add(const Observation& observation);
   int frames() const { return frames_; }
 
+  struct Estimate {
+    Eigen::VectorXd shape;
+    // What the landmarks' metres are to be multiplied by to be the shape's: 1 unless a stature
+    // was given, then that stature over the one the landmarks measure.
+    double landmark_scale = 1;
+  };
   // β fitted to the medians, starting from (and pulled weakly toward) `start`; `start` itself if
-  // nothing was measured.
-  Eigen::VectorXd estimate(const body::BodyModel& model, const Eigen::VectorXd& start) const;
+  // nothing was measured. A given `stature` (metres; NaN: unknown) sets the scale, which a
+  // monocular view cannot: the medians then give the proportions only.
+  Estimate estimate(const body::BodyModel& model, const Eigen::VectorXd& start,
+                    double stature = std::numeric_limits<double>::quiet_NaN()) const;
 
  private:
   double min_weight_;

@@ -15,6 +15,7 @@
 #include "solver/pose_fit.h"
 #include "solver/shape_consensus.h"
 #include "solver/silhouette_costs.h"
+#include "solver/stature_cost.h"
 
 namespace doppel::solver {
 
@@ -179,7 +180,10 @@ TargetFitResult fit_target(const body::BodyModel& model, const std::vector<Targe
 
   ShapeConsensus consensus;
   for (int k = 0; k < count; ++k) consensus.add(aligned(observations[k], observations[0]));
-  const Eigen::VectorXd beta0 = consensus.estimate(model, model.shapes().defaults());
+  const ShapeConsensus::Estimate first_shape = consensus.estimate(model, model.shapes().defaults(), options.stature);
+  const Eigen::VectorXd beta0 = first_shape.shape;
+  for (Observation& o : observations)
+    for (Eigen::Vector3d& p : o.world) p *= first_shape.landmark_scale;
   Eigen::VectorXd beta = beta0;
   PoseFitOptions pose_options;
   pose_options.max_iterations = 30;
@@ -250,6 +254,8 @@ TargetFitResult fit_target(const body::BodyModel& model, const std::vector<Targe
       shape_pull[p] = options.shape_prior / (space.parameters()[p].max - space.parameters()[p].min);
     problem.AddResidualBlock(new ceres::NormalPrior(ceres::Matrix(shape_pull.asDiagonal()), beta0), nullptr,
                              beta.data());
+    if (!std::isnan(options.stature))
+      problem.AddResidualBlock(StatureCost::create<kShapeSize>(model, options.stature, 0.002), nullptr, beta.data());
 
     ceres::Solver::Options solver;
     solver.max_num_iterations = options.max_iterations;

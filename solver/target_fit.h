@@ -12,6 +12,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,9 @@ struct TargetFitOptions {
   double min_visibility = 0.5;
   bool deform = true;
   double max_deformation_m = 0.05;
+  // The target's height in metres, if known (NaN: unknown). Views from one camera show a body
+  // only up to scale; without it the fit finds a body of about average size.
+  double stature = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct TargetFitResult {

@@ -32,6 +32,12 @@ TEST(BenchPaperCli, ScoresTheSmallBenchmarkInThePapersTables) {
     return nlohmann::json::parse(in);
   }();
   ASSERT_EQ(report["runs"].size(), 4u);  // two ordered pairs of two actors, two variants
+  // The actors' statures (1.54 and 1.90 m) are given: each target is built at its own size; the
+  // deformation to the masks may add a few centimetres.
+  EXPECT_EQ(report["statures"], "given");
+  ASSERT_EQ(report["targets"].size(), 2u);
+  for (const auto& t : report["targets"])
+    EXPECT_NEAR(t["stature_built_m"].get<double>(), t["stature_true_m"].get<double>(), 0.1) << t["actor"];
   std::map<std::string, int> frames;  // per clip, as synth wrote it
   {
     std::ifstream in(dir / "data" / "manifest.json");

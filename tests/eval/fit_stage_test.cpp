@@ -7,6 +7,8 @@
 
 #include "body/bvh_retarget.h"
 #include "body/model.h"
+#include "core/config.h"
+#include "core/error.h"
 #include "eval/landmark_synthesis.h"
 
 namespace doppel::solver {
@@ -112,6 +114,39 @@ TEST_F(FitStageTest, FreezesTheShapeAfterTheConsensusWindow) {
     EXPECT_TRUE(p->fit->shape_frozen);
     EXPECT_EQ(p->fit->shape, *options.shape);
   }
+}
+
+// The landmarks say the actor is of the default shape; a given stature keeps their proportions
+// at its own size, from the first frame (before the consensus) to the frozen shape.
+TEST_F(FitStageTest, AGivenStatureIsTheShapesStatureThroughout) {
+  FitStageOptions options;
+  options.shape_seconds = 1.0;
+  options.stature = actor_.stature + 0.12;
+  const auto out = run(options, [](int, PoseLandmarks&) {});
+  ASSERT_TRUE(shape_frozen_);
+  for (size_t k : {size_t{0}, size_t{29}, out.size() - 1}) {
+    ASSERT_TRUE(out[k]->fit);
+    EXPECT_NEAR(body_model().shape(out[k]->fit->shape).stature, *options.stature, 0.01) << "frame " << k;
+  }
+}
+
+TEST(FitStageOptions, AStatureWithAShapeOrBeyondTheModelIsAClearError) {
+  Config both = Config::defaults();
+  both.set("fit.stature=1.8");
+  both.set("fit.shape=height=0.5");
+  EXPECT_THROW(fit_stage_options(both, body_model()), UsageError);
+  Config tall = Config::defaults();
+  tall.set("fit.stature=2.9");
+  try {
+    fit_stage_options(tall, body_model());
+    FAIL() << "no error";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("2.90 m"), std::string::npos) << e.what();
+  }
+  Config given = Config::defaults();
+  given.set("fit.stature=1.8");
+  EXPECT_EQ(fit_stage_options(given, body_model()).stature, 1.8);
+  EXPECT_FALSE(fit_stage_options(Config::defaults(), body_model()).stature);
 }
 
 }  // namespace

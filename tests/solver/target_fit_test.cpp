@@ -191,6 +191,20 @@ TEST(TargetFit, OneFrontViewRecoversStature) {
   check_fit(scene, r, "1 view", 0.06);
 }
 
+// BlazePose's world landmarks are of a body of about average size whoever is in view: here a
+// tall body's are shrunk to 1.70 m. A given stature puts the scale back; the views' landmarks and
+// mask then place the body at its true distance.
+TEST(TargetFit, AGivenStatureSetsTheScale) {
+  Scene scene = make_scene(testing::kTallShape, {0});
+  const float shrink = static_cast<float>(1.70 / scene.body.stature);
+  for (TargetViewInput& view : scene.views)
+    for (cv::Point3f& p : view.landmarks.world) p *= shrink;
+  TargetFitOptions options;
+  options.stature = scene.body.stature;
+  const TargetFitResult r = fit_target(body_model(), scene.views, options);
+  check_fit(scene, r, "1 view, average-sized world landmarks, stature given", 0.06);
+}
+
 // A mask grown on the image's left side only, as a bulky jacket would: the deformation of the
 // true body pushes that side's contour out by about the growth and leaves the rest in place.
 TEST(TargetFit, DeformationFollowsAGrownSide) {
