@@ -127,19 +127,19 @@ std::string PaperTables::markdown() const {
   if (variants.size() > 1) {
     s += "## Ablations (the paper's Tables 1 and 3)\n\n";
     s += "The same pairs with one part of the method left out, averaged over the pairs.\n\n";
-    s += "| variant | runs | SSIM | MSE | PSNR (dB) | direct (px) | retargeted (px) |\n"
-         "|---|---:|---:|---:|---:|---:|---:|\n";
+    s += "| variant | runs | SSIM | MSE | PSNR (dB) | direct (px) | retargeted (px) | SSIM (person) | MSE (person) |\n"
+         "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const std::string& v : variants) {
-      Average vs, vm, vp, vd, vr;
+      Average vs, vm, vp, vd, vr, vps, vpm;
       int n = 0;
       for (const PairRun& r : runs) {
         if (r.variant != v) continue;
         ++n;
-        vs.add(r.ssim), vm.add(r.mse), vp.add(r.psnr);
+        vs.add(r.ssim), vm.add(r.mse), vp.add(r.psnr), vps.add(r.person_ssim), vpm.add(r.person_mse);
         if (r.constraint_samples()) vd.add(r.direct_px()), vr.add(r.retarget_px());
       }
-      s += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", v, n, vs.str("{:.3f}"), vm.str("{:.2f}"),
-                       vp.str("{:.2f}"), vd.str("{:.2f}"), vr.str("{:.2f}"));
+      s += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", v, n, vs.str("{:.4f}"), vm.str("{:.2f}"),
+                       vp.str("{:.2f}"), vd.str("{:.2f}"), vr.str("{:.2f}"), vps.str("{:.3f}"), vpm.str("{:.0f}"));
     }
     s += "\n";
   }
