@@ -50,11 +50,12 @@ bench-paper: build
 # on the other two), the small bench-paper run and the latency run (the pipeline the run tests
 # already check; the latency run's threading is TSan's), and three convergence studies that
 # repeat the retargeting and shape costs over many solves (their code runs under ASan in the
-# shorter retarget and shape tests).
+# shorter retarget and shape tests), and the consensus at a given stature (the Fit stage's test
+# runs that code under ASan).
 asan: setup
 	@cmake --preset asan >/dev/null
 	@cmake --build --preset asan -j $(JOBS)
-	ctest --preset asan -j $(JOBS) -E '^WholeClip\.|^RealPhotos/BuildTargetPhoto\..*/iper_0(01_19|09|10|12|19)_|^BenchPaperCli\.Scores|^BenchLatencyCli\.Reports|^RetargetStreaming\.HalfWindow|^RetargetWindow\.ReachesTheMinimum|^ShapeConsensus\.RecoversRandomShapes' --no-tests=error
+	ctest --preset asan -j $(JOBS) -E '^WholeClip\.|^RealPhotos/BuildTargetPhoto\..*/iper_0(01_19|09|10|12|19)_|^BenchPaperCli\.Scores|^BenchLatencyCli\.Reports|^RetargetStreaming\.HalfWindow|^RetargetWindow\.ReachesTheMinimum|^ShapeConsensus\.(RecoversRandomShapes|AGivenStatureScales)' --no-tests=error
 
 # The pipeline (stream and end-to-end tests) under ThreadSanitizer. Left out: the whole-clip runs
 # (Conservation, WholeClip: they only repeat the threading the others exercise, at 20x the cost)
