@@ -77,6 +77,24 @@ void set_ray(RTCRayHit16& packet, int i, const Camera& camera, double x, double 
   packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
 }
 
+// Lane `i` left out of a packet (its valid flag 0). The mask alone is not enough: where the CPU has
+// no 16-wide kernels (AVX2), Embree traces a 16-packet as a ray stream, which takes a ray with
+// tnear > tfar as the inactive one and asserts that every ray is finite.
+void set_inactive(RTCRayHit16& packet, int i) {
+  RTCRay16& r = packet.ray;
+  r.org_x[i] = r.org_y[i] = r.org_z[i] = 0;
+  r.dir_x[i] = r.dir_y[i] = 0;
+  r.dir_z[i] = 1;
+  r.tnear[i] = 1;
+  r.tfar[i] = 0;
+  r.time[i] = 0;
+  r.mask[i] = ~0u;
+  r.id[i] = 0;
+  r.flags[i] = 0;
+  packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+  packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+}
+
 bool hit(const RTCRayHit16& packet, int i) { return packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID; }
 
 // Primary rays of neighbouring pixels travel together.
@@ -293,7 +311,10 @@ void RayCaster::Impl::trace_centres(const Camera& camera, HitBuffer& out) {
       for (int i = 0; i < 16; ++i) {
         const int r = r0 + i / kTile, c = c0 + i % kTile;
         valid[i] = r < area.height && c < area.width ? -1 : 0;
-        set_ray(packet, i, camera, area.x + c + 0.5, area.y + r + 0.5);
+        if (valid[i])
+          set_ray(packet, i, camera, area.x + c + 0.5, area.y + r + 0.5);
+        else
+          set_inactive(packet, i);
       }
       rtcIntersect16(valid, scene, &context, &packet);
       for (int i = 0; i < 16; ++i) {
@@ -328,7 +349,10 @@ void RayCaster::Impl::trace_silhouette(const Camera& camera, HitBuffer& out) {
         for (int s = 0; s < kSubs; ++s) {
           const int i = k * kSubs + s;
           valid[i] = k < queued ? -1 : 0;
-          if (k >= queued) continue;
+          if (k >= queued) {
+            set_inactive(packet, i);
+            continue;
+          }
           const cv::Point& p = batch[k];
           set_ray(packet, i, camera, area.x + p.x + 0.5 + kSilhouetteSubsamples[s][0],
                   area.y + p.y + 0.5 + kSilhouetteSubsamples[s][1]);
