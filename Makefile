@@ -44,28 +44,19 @@ bench-paper: build
 	build/release/bin/doppel synth --out out/bench-paper/data
 	build/release/bin/doppel bench-paper --data out/bench-paper/data --report out/bench-paper/report
 
-# The test suite under AddressSanitizer + UndefinedBehaviorSanitizer. Left out: the WholeClip
-# runs of the tracker through every frame of every real clip (the same code as the short detect
-# tests, over ~1200 frames), build-target on five of the seven real photos (the same code as
-# on the other two), the small bench-paper run and the latency run (the pipeline the run tests
-# already check; the latency run's threading is TSan's), and three convergence studies that
-# repeat the retargeting and shape costs over many solves (their code runs under ASan in the
-# shorter retarget and shape tests), and the consensus at a given stature (the Fit stage's test
-# runs that code under ASan).
+# The test suite under AddressSanitizer + UndefinedBehaviorSanitizer: the `unit` and `integration`
+# tiers and the `e2e` tests labelled `sanitize` (the asan presets choose them by label; README,
+# "Testing").
 asan: setup
 	@cmake --preset asan >/dev/null
 	@cmake --build --preset asan -j $(JOBS)
-	ctest --preset asan -j $(JOBS) -E '^WholeClip\.|^RealPhotos/BuildTargetPhoto\..*/iper_0(01_19|09|10|12|19)_|^BenchPaperCli\.Scores|^BenchLatencyCli\.Reports|^RetargetStreaming\.HalfWindow|^RetargetWindow\.ReachesTheMinimum|^ShapeConsensus\.(RecoversRandomShapes|AGivenStatureScales)' --no-tests=error
+	ctest --preset asan -j $(JOBS) --no-tests=error
 
-# The pipeline (stream and end-to-end tests) under ThreadSanitizer. Left out: the whole-clip runs
-# (Conservation, WholeClip: they only repeat the threading the others exercise, at 20x the cost)
-# the commands that run no pipeline (eval-fit, retarget, build-target, eval, synth: one thread),
-# bench-paper (the run tests' pipeline, eight times over), and the bad settings, flags and
-# damaged target refused before any pipeline starts.
+# The tests labelled `threaded` (the pipeline's threads) under ThreadSanitizer.
 tsan: setup
 	@cmake --preset tsan >/dev/null
 	@cmake --build --preset tsan -j $(JOBS)
-	ctest --preset tsan -j $(JOBS) -L '^(stream|apps)$$' -E '^(Conservation|WholeClip|EvalFitCli|RetargetCli|BuildTargetCli|RealPhotos/BuildTargetPhoto|EvalCli|SynthCli|BenchPaperCli)\.|^RenderRunCli\.DamagedOrMissing|^FitCli\.BadFitSettings|^BenchLatencyCli\.BadFlags' --no-tests=error
+	ctest --preset tsan -j $(JOBS) --no-tests=error
 
 # libFuzzer on every fuzz target for FUZZ_SECONDS each (clang).
 FUZZ_SECONDS ?= 60

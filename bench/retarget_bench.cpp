@@ -12,7 +12,7 @@
 #include "body/body_model.h"
 #include "body/bvh_retarget.h"
 #include "body/shape_spec.h"
-#include "solver/retarget_ceres.h"
+#include "tests/support/retarget_ceres.h"
 #include "solver/retarget_input.h"
 #include "solver/retargeter.h"
 

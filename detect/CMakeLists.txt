@@ -12,5 +12,7 @@ if(TARGET OnnxRuntime::OnnxRuntime)
   target_compile_definitions(doppel_detect PRIVATE DOPPEL_HAVE_ONNXRUNTIME=1)
 endif()
 # Where `doppel models convert` writes and the detector reads models unless $DOPPEL_CACHE says
-# otherwise: the checkout's .cache, as scripts/bootstrap.sh sets it up.
-target_compile_definitions(doppel_detect PRIVATE DOPPEL_DEFAULT_CACHE="${PROJECT_SOURCE_DIR}/.cache")
+# otherwise: the checkout's .cache, as scripts/bootstrap.sh sets it up. On the one source that reads
+# it, so the other objects do not depend on where the checkout is (ccache hits across clones).
+set_source_files_properties(model_files.cpp PROPERTIES
+  COMPILE_DEFINITIONS DOPPEL_DEFAULT_CACHE="${PROJECT_SOURCE_DIR}/.cache")

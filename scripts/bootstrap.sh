@@ -14,7 +14,7 @@ debian_packages=(
   libtinygltf-dev libreaderwriterqueue-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libonnx-dev libprotobuf-dev protobuf-compiler
-  ffmpeg v4l-utils ca-certificates
+  ccache ffmpeg v4l-utils ca-certificates
 )
 # npm comes with the machine's Node.js; Debian's npm conflicts with that build, so it is
 # installed from Debian only where no npm exists at all.

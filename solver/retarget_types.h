@@ -55,7 +55,7 @@ struct RetargetView {
 };
 
 // Defaults: the paper's λ; the rest chosen on CMU walks, jumps, kicks and boxing between builds of
-// 1.88 m and 1.52 m (tests/eval/retarget_evaluation_test.cpp). W₁ trades how firmly constraints
+// 1.88 m and 1.52 m (tests/solver/retarget_evaluation_test.cpp). W₁ trades how firmly constraints
 // far from the source's motion are met against how far a constraint's pull reaches in time (a
 // lookahead must see it coming): at 0.012 a hand 34 cm off the motion is met to 5 mm, and a
 // lookahead of one second follows the whole-sequence solve to 5 mm.

@@ -1,34 +1,23 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+include(doppel_tests)
 
-# One test program per folder under test: tests/<folder>/*.cpp link doppel::<folder>.
-add_library(doppel_testing INTERFACE)
-target_include_directories(doppel_testing INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
-target_compile_definitions(doppel_testing INTERFACE
+# Where the tests find the shared data, the checkout and the doppel binary (testing.h).
+add_library(doppel_testing STATIC testing_paths.cpp)
+target_include_directories(doppel_testing PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(doppel_testing PUBLIC GTest::gtest)
+target_compile_definitions(doppel_testing PRIVATE
   DOPPEL_SHARED_DEFAULT="${DOPPEL_SHARED}"
   DOPPEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DOPPEL_CLI="$<TARGET_FILE:doppel>")
 
-foreach(folder core io detect body solver render eval stream apps)
-  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp")
-  if(NOT sources)
-    continue()
-  endif()
-  add_executable(test_${folder} ${sources})
-  target_link_libraries(test_${folder} PRIVATE doppel::${folder} doppel_testing GTest::gtest_main GTest::gmock)
-  if(folder STREQUAL "apps")
-    add_dependencies(test_${folder} doppel)
-  endif()
-  # Labelled by folder; the stream and apps (end-to-end) tests are "the pipeline" that
-  # `make tsan` runs under TSan.
-  gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${folder})
+# One build target per tier and extra label (tests_unit, tests_threaded, ...): the programs a
+# preset builds (CMakePresets.json).
+foreach(group ${DOPPEL_TEST_TIERS} ${DOPPEL_TEST_EXTRA_LABELS})
+  add_custom_target(tests_${group})
 endforeach()
-# Rendering is judged by eval's image metrics (SSIM of re-rendered views); both render and the
-# target fit are tested on eval's synthetic textured target.
-target_link_libraries(test_render PRIVATE doppel::eval)
-target_link_libraries(test_solver PRIVATE doppel::eval)
 
-# The eval CLI test builds small ONNX stand-ins for the LPIPS and I3D networks.
-find_package(Protobuf REQUIRED)
-find_package(ONNX REQUIRED)
-target_link_libraries(test_apps PRIVATE onnx onnx_proto)
+# Each folder's CMakeLists.txt lists its test sources by tier (cmake/doppel_tests.cmake).
+foreach(folder core io detect body solver render eval stream apps)
+  add_subdirectory(${folder})
+endforeach()

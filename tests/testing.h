@@ -11,10 +11,16 @@
 
 namespace doppel::testing {
 
+// The build's paths (testing_paths.cpp): the shared folder it was configured with, the checkout,
+// and the doppel binary.
+std::filesystem::path shared_default_dir();
+std::filesystem::path source_dir();
+std::filesystem::path cli_path();
+
 // ../shared, or $DOPPEL_SHARED.
 inline std::filesystem::path shared_dir() {
   const char* env = std::getenv("DOPPEL_SHARED");
-  return env && *env ? std::filesystem::path(env) : std::filesystem::path(DOPPEL_SHARED_DEFAULT);
+  return env && *env ? std::filesystem::path(env) : shared_default_dir();
 }
 
 inline std::filesystem::path shared(const std::string& relative) {

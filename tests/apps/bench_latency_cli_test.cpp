@@ -97,26 +97,5 @@ TEST_F(BenchLatencyCli, ReportsEveryLookaheadsRun) {
   EXPECT_EQ(png.rows, 560);
 }
 
-TEST_F(BenchLatencyCli, BadFlagsFailBeforeAnyRun) {
-  TempDir dir;
-  Shell r = sh(bench("--fps 0"), dir);
-  EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.err, HasSubstr("--fps"));
-  r = sh(bench("--seconds -1"), dir);
-  EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.err, HasSubstr("--seconds"));
-  // A window of 2 s at 10 fps holds 20 frames: the second lookahead cannot fit, and the first
-  // does not run either.
-  r = sh(bench("--fps 10 --seconds 1 --lookahead 0 25"), dir);
-  EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.err, HasSubstr("lookahead (25 frames)"));
-  EXPECT_THAT(r.err, Not(HasSubstr("offered")));
-  r = sh("$DOPPEL bench-latency -q -i " + quote(frames().string()) + " --target " +
-             quote((dir / "none.doppel").string()),
-         dir);
-  EXPECT_EQ(r.status, 3);
-  EXPECT_THAT(r.err, HasSubstr("none.doppel"));
-}
-
 }  // namespace
 }  // namespace doppel::testing

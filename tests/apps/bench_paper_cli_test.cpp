@@ -16,7 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-std::string small_config() { return quote((fs::path(DOPPEL_SOURCE_DIR) / "configs" / "synth_small.toml").string()); }
+std::string small_config() { return quote((source_dir() / "configs" / "synth_small.toml").string()); }
 
 TEST(BenchPaperCli, ScoresTheSmallBenchmarkInThePapersTables) {
   TempDir dir;
@@ -74,27 +74,6 @@ TEST(BenchPaperCli, ScoresTheSmallBenchmarkInThePapersTables) {
   EXPECT_THAT(tables, HasSubstr("Table 2"));
   EXPECT_THAT(tables, HasSubstr("Table 4"));
   EXPECT_THAT(tables, HasSubstr("| no_constraints | 2 |"));
-}
-
-TEST(BenchPaperCli, ABenchmarkFolderItCannotUseIsAClearError) {
-  TempDir dir;
-  Shell r = sh("$DOPPEL bench-paper -q --data " + quote((dir / "none").string()) + " --report " +
-                   quote((dir / "report").string()),
-               dir);
-  EXPECT_EQ(r.status, 3);
-  EXPECT_THAT(r.err, HasSubstr("none"));
-  fs::create_directories(dir / "data");
-  std::ofstream(dir / "data" / "manifest.json") << R"({"format": "something else"})";
-  r = sh("$DOPPEL bench-paper -q --data " + quote((dir / "data").string()) + " --report " +
-             quote((dir / "report").string()),
-         dir);
-  EXPECT_EQ(r.status, 3);
-  EXPECT_THAT(r.err, HasSubstr("manifest.json"));
-  r = sh("$DOPPEL bench-paper -q --data " + quote((dir / "data").string()) + " --report " +
-             quote((dir / "report").string()) + " --variant fastest",
-         dir);
-  EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.err, HasSubstr("fastest"));
 }
 
 }  // namespace

@@ -28,7 +28,7 @@ inline std::string quote(const std::string& s) {
   return q + "'";
 }
 
-inline std::string doppel_cli() { return quote(DOPPEL_CLI); }
+inline std::string doppel_cli() { return quote(cli_path().string()); }
 
 // Runs `command` with bash; $DOPPEL is the doppel binary.
 inline Shell sh(const std::string& command, const TempDir& dir) {

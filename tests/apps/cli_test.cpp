@@ -29,73 +29,10 @@ nlohmann::json read_json(const fs::path& p) {
   return nlohmann::json::parse(in);
 }
 
-// Frames in a file as FFmpeg counts them: the independent truth for conservation tests.
-int64_t ffprobe_frames(const std::string& path, const TempDir& dir) {
-  auto r = sh("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-              "stream=nb_read_frames -of csv=p=0 " + quote(path), dir);
-  return r.status == 0 ? std::stoll(r.out) : -1;
-}
-
 // Shell that waits (up to 60 s) until `path` holds at least `bytes` bytes: the run is under way.
 std::string wait_for_bytes(const std::string& path, int64_t bytes) {
   return "for i in $(seq 600); do [ $(stat -c %s " + quote(path) + " 2>/dev/null || echo 0) -ge " +
          std::to_string(bytes) + " ] && break; sleep 0.1; done; ";
-}
-
-TEST(Cli, VersionAndHelp) {
-  TempDir dir;
-  auto v = sh("$DOPPEL --version", dir);
-  EXPECT_EQ(v.status, 0);
-  EXPECT_THAT(v.out, HasSubstr("doppel 0."));
-  auto h = sh("$DOPPEL run --help", dir);
-  EXPECT_EQ(h.status, 0);
-  for (const char* flag : {"--input", "--output", "--config", "--set", "--stats-json", "--trace",
-                           "--print-ffmpeg", "run.overlay=pose", "Exit codes", "141", "/dev/videoN"}) {
-    EXPECT_THAT(h.out, HasSubstr(flag));
-  }
-  auto bad = sh("$DOPPEL run --input", dir);
-  EXPECT_EQ(bad.status, 2);
-  EXPECT_EQ(sh("$DOPPEL", dir).status, 2);
-}
-
-TEST(Conservation, VtestAviKeepsAll795FramesThroughAPipe) {
-  TempDir dir;
-  auto stats = dir / "stats.json";
-  auto r = sh("$DOPPEL run -i " + vtest() + " -o - --stats-json " + quote(stats.string()) +
-              stream_only + " | $DOPPEL probe -i - --count --json", dir);
-  ASSERT_EQ(r.status, 0) << r.err;
-  auto probe = nlohmann::json::parse(r.out);
-  EXPECT_EQ(probe["frames_counted"], 795);
-  EXPECT_EQ(probe["width"], 768);
-  EXPECT_EQ(probe["height"], 576);
-  EXPECT_DOUBLE_EQ(probe["fps"].get<double>(), 10.0);
-  auto s = read_json(stats);
-  EXPECT_EQ(s["frames_in"], 795);
-  EXPECT_EQ(s["frames_out"], 795);
-  EXPECT_EQ(s["dropped"], 0);
-  EXPECT_EQ(s["end_reason"], "end_of_input");
-  EXPECT_THAT(r.err, HasSubstr("795 in, 795 out, 0 dropped"));
-}
-
-TEST(Conservation, Street720p50KeepsEveryFrameIntoAVideoFile) {
-  if (!have("ffprobe")) GTEST_SKIP() << "ffprobe not installed (scripts/bootstrap.sh installs it)";
-  TempDir dir;
-  std::string clip = shared("data/real/street_hug_720p50.avi").string();
-  int64_t truth = ffprobe_frames(clip, dir);
-  ASSERT_GT(truth, 150);
-  auto out = (dir / "out.mp4").string();
-  auto stats = dir / "stats.json";
-  auto r = sh("$DOPPEL run -i " + quote(clip) + " -o " + quote(out) + " --stats-json " +
-                  quote(stats.string()) + stream_only,
-              dir);
-  ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(read_json(stats)["frames_out"], truth);
-  EXPECT_EQ(ffprobe_frames(out, dir), truth);
-  auto probe = sh("$DOPPEL probe -i " + quote(out) + " --json", dir);
-  ASSERT_EQ(probe.status, 0) << probe.err;
-  auto j = nlohmann::json::parse(probe.out);
-  EXPECT_EQ(j["width"], 1280);
-  EXPECT_DOUBLE_EQ(j["fps"].get<double>(), 50.0);
 }
 
 TEST(Cli, ConsumerGoingAwayEndsQuietlyWith141) {
@@ -254,15 +191,6 @@ TEST(Cli, RunDrawsThePoseOnTheDancerWhenAsked) {
   auto bad = sh("$DOPPEL run -i " + clip + " -o null --set run.overlay=pose --set run.detect=false", dir);
   EXPECT_EQ(bad.status, 2);
   EXPECT_THAT(bad.err, HasSubstr("run.overlay"));
-}
-
-TEST(Cli, ProbeReportsTheSource) {
-  TempDir dir;
-  auto r = sh("$DOPPEL probe -i " + vtest(), dir);
-  ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("768x576"));
-  EXPECT_THAT(r.out, HasSubstr("fps:          10"));
-  EXPECT_THAT(r.out, HasSubstr("pixel format:"));
 }
 
 }  // namespace

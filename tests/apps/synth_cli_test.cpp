@@ -15,7 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-std::string small_config() { return quote((fs::path(DOPPEL_SOURCE_DIR) / "configs" / "synth_small.toml").string()); }
+std::string small_config() { return quote((source_dir() / "configs" / "synth_small.toml").string()); }
 
 void write(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 

@@ -4,12 +4,15 @@
 #include <random>
 
 #include <ceres/jet.h>
+#include <gmock/gmock.h>
 
 #include "core/error.h"
 #include "model.h"
 
 namespace doppel::body {
 namespace {
+
+using ::testing::HasSubstr;
 
 using doppel::testing::body_model;
 
@@ -76,13 +79,13 @@ TEST(BodyModel, MalformedAssetsNameFileAndLine) {
     load_obj(dir / "bad.obj");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.obj:3:"), std::string::npos) << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("bad.obj:3:")) << e.what();
   }
   try {
     load_target(dir / "bad.target", 100);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.target:2:"), std::string::npos) << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("bad.target:2:")) << e.what();
   }
   EXPECT_THROW(BodyModel::load(dir.path()), InputError);
   {
@@ -92,7 +95,7 @@ TEST(BodyModel, MalformedAssetsNameFileAndLine) {
     load_mhskel(dir / "bad.mhskel", 10);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.mhskel:3:"), std::string::npos) << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("bad.mhskel:3:")) << e.what();
   }
 }
 
@@ -189,7 +192,7 @@ TEST(ShapeSpace, RejectsOutOfRangeValues) {
     m.shape(beta);
     FAIL();
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("weight"), std::string::npos);
+    EXPECT_THAT(e.what(), HasSubstr("weight"));
   }
 }
 

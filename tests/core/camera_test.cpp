@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "core/error.h"
@@ -10,6 +11,8 @@
 
 namespace doppel {
 namespace {
+
+using ::testing::HasSubstr;
 
 using doppel::testing::TempDir;
 
@@ -58,7 +61,7 @@ TEST(Camera, LoadsOpenCvCalibrationAndScalesIt) {
     Camera::load(dir.path() / "empty.yaml", 1280, 720);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("camera_matrix"), std::string::npos) << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("camera_matrix")) << e.what();
   }
 }
 

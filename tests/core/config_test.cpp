@@ -31,13 +31,13 @@ TEST(Config, DefaultsAreTheDocumentedFile) {
   EXPECT_FALSE(c.get_bool("input.pace"));
   // Overlaying the repository's file onto the embedded defaults changes nothing.
   Config again = Config::defaults();
-  again.merge_file(std::string(DOPPEL_SOURCE_DIR) + "/configs/default.toml");
+  again.merge_file((testing::source_dir() / "configs" / "default.toml").string());
   EXPECT_EQ(c.dump(), again.dump());
 }
 
 TEST(Config, TheQualityPresetSetsOnlyKnownKeys) {
   Config c = Config::defaults();
-  c.merge_file(std::string(DOPPEL_SOURCE_DIR) + "/configs/quality.toml");
+  c.merge_file((testing::source_dir() / "configs" / "quality.toml").string());
   EXPECT_EQ(c.get_choice("background.inpaint", {"telea", "exemplar"}), "exemplar");
   EXPECT_EQ(c.get_int("retarget.lookahead", 0, 1000), 30);
 }

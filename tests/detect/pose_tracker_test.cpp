@@ -7,6 +7,7 @@
 #include <map>
 #include <numbers>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -20,6 +21,8 @@
 
 namespace doppel::detect {
 namespace {
+
+using ::testing::HasSubstr;
 
 PoseTrackerOptions options() {
   PoseTrackerOptions o;
@@ -95,7 +98,7 @@ TEST(PoseTracker, NamesBootstrapWhenTheModelsAreMissing) {
     PoseTracker tracker(o);
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("bootstrap"), std::string::npos) << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("bootstrap")) << e.what();
   }
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -12,6 +13,8 @@
 
 namespace doppel::eval {
 namespace {
+
+using ::testing::HasSubstr;
 
 constexpr double C1 = (0.01 * 255) * (0.01 * 255);
 constexpr double C2 = (0.03 * 255) * (0.03 * 255);
@@ -182,7 +185,7 @@ TEST(ImageMetrics, BadInputIsAUsageError) {
     mse(a, a, cv::Mat::zeros(a.size(), CV_8UC1));
     FAIL();
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("mask"), std::string::npos);
+    EXPECT_THAT(e.what(), HasSubstr("mask"));
   }
 }
 

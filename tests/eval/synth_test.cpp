@@ -2,6 +2,7 @@
 // seed gives the same files, another seed other actors and scenes, and the ground truth agrees
 // with itself — 3D joints project onto the 2D joints, joints fall in the masks, feet in contact
 // are on the floor, and the pair clips share the source clips' backgrounds.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -26,6 +27,8 @@
 namespace doppel::testing {
 namespace {
 
+using ::testing::HasSubstr;
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -37,7 +40,7 @@ std::string read_text(const fs::path& path) {
 }
 
 eval::SynthConfig small_config() {
-  return eval::load_synth_config_file((fs::path(DOPPEL_SOURCE_DIR) / "configs" / "synth_small.toml").string());
+  return eval::load_synth_config_file((source_dir() / "configs" / "synth_small.toml").string());
 }
 
 std::vector<cv::Mat> frames(const fs::path& video) {
@@ -271,7 +274,7 @@ TEST_F(SynthTest, MissingTakeAndUnwritableFolderAreClearErrors) {
     eval::generate_synth(*model_, c, dir_->path() / "d");
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("no/such.bvh"), std::string::npos) << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("no/such.bvh")) << e.what();
   }
   EXPECT_FALSE(fs::exists(dir_->path() / "d"));
   c = small_config();
@@ -284,7 +287,7 @@ TEST_F(SynthTest, MissingTakeAndUnwritableFolderAreClearErrors) {
     eval::generate_synth(*model_, c, dir_->path() / "file" / "x");
     ADD_FAILURE() << "no error";
   } catch (const OutputError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot create the benchmark folder"), std::string::npos) << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("cannot create the benchmark folder")) << e.what();
   }
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -14,6 +15,8 @@
 
 namespace doppel::eval {
 namespace {
+
+using ::testing::HasSubstr;
 
 // Frames from memory.
 class FrameList : public io::Source {
@@ -196,14 +199,13 @@ TEST(VideoScores, BadInputsNameTheFile) {
     return std::string("no error");
   };
   std::vector<cv::Mat> small = {texture(1, 32, 24)};
-  EXPECT_NE(message(small, textures(2, 1), {}).find("pred is 32×24 but ref is 64×48"), std::string::npos);
-  EXPECT_NE(message(textures(2, 1), textures(2, 1), {texture(1), texture(1, 32, 24)}).find("mask: frame 1 is 32×24"),
-            std::string::npos);
-  EXPECT_NE(message(textures(2, 1), textures(3, 1), {texture(1), texture(2)}).find("mask: ends at frame 2"),
-            std::string::npos);
-  EXPECT_NE(message(textures(2, 1), textures(1, 1), textures(2, 1)).find("mask: has more frames"), std::string::npos);
-  EXPECT_NE(message({}, textures(1, 1), {}).find("pred: no frames"), std::string::npos);
-  EXPECT_NE(message(textures(1, 1), {}, {}).find("ref: no frames"), std::string::npos);
+  EXPECT_THAT(message(small, textures(2, 1), {}), HasSubstr("pred is 32×24 but ref is 64×48"));
+  EXPECT_THAT(message(textures(2, 1), textures(2, 1), {texture(1), texture(1, 32, 24)}),
+              HasSubstr("mask: frame 1 is 32×24"));
+  EXPECT_THAT(message(textures(2, 1), textures(3, 1), {texture(1), texture(2)}), HasSubstr("mask: ends at frame 2"));
+  EXPECT_THAT(message(textures(2, 1), textures(1, 1), textures(2, 1)), HasSubstr("mask: has more frames"));
+  EXPECT_THAT(message({}, textures(1, 1), {}), HasSubstr("pred: no frames"));
+  EXPECT_THAT(message(textures(1, 1), {}, {}), HasSubstr("ref: no frames"));
 }
 
 TEST(VideoScores, HooksSeeEveryFrameAndLpipsComesFromTheMatchedPair) {
@@ -232,10 +234,10 @@ TEST(VideoScores, HooksSeeEveryFrameAndLpipsComesFromTheMatchedPair) {
   EXPECT_EQ(j["metrics"]["ssim"]["mean"], 1.0);
   EXPECT_EQ(j["settings"]["window"], 4);
   const std::string md = r.markdown();
-  EXPECT_NE(md.find("| metric | mean | median | min | max |"), std::string::npos);
-  EXPECT_NE(md.find("| SSIM | 1.0000 | 1.0000 | 1.0000 | 1.0000 |"), std::string::npos);
-  EXPECT_NE(md.find("FVD: not computed (test)"), std::string::npos);
-  EXPECT_NE(r.summary().find("FVD: not computed (test)"), std::string::npos);
+  EXPECT_THAT(md, HasSubstr("| metric | mean | median | min | max |"));
+  EXPECT_THAT(md, HasSubstr("| SSIM | 1.0000 | 1.0000 | 1.0000 | 1.0000 |"));
+  EXPECT_THAT(md, HasSubstr("FVD: not computed (test)"));
+  EXPECT_THAT(r.summary(), HasSubstr("FVD: not computed (test)"));
 }
 
 TEST(VideoScores, ThePlotDrawsBothCurves) {

@@ -2,11 +2,15 @@
 
 #include <sstream>
 
+#include <gmock/gmock.h>
+
 #include "core/error.h"
 #include "testing.h"
 
 namespace doppel::io {
 namespace {
+
+using ::testing::HasSubstr;
 
 using doppel::testing::shared;
 
@@ -114,16 +118,14 @@ TEST(Bvh, WriteThenReadIsExact) {
 }
 
 TEST(Bvh, MalformedInputNamesTheLine) {
-  EXPECT_NE(error_of("HIERARCHY\nROOT a\n{\n OFFSET 0 0 x\n").find("test.bvh:4:"), std::string::npos);
-  EXPECT_NE(error_of("HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 1 Wrotation\n").find("test.bvh:5:"),
-            std::string::npos);
+  EXPECT_THAT(error_of("HIERARCHY\nROOT a\n{\n OFFSET 0 0 x\n"), HasSubstr("test.bvh:4:"));
+  EXPECT_THAT(error_of("HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 1 Wrotation\n"), HasSubstr("test.bvh:5:"));
   std::string truncated = kTwoJoints;
   truncated += "1 2\n";
-  EXPECT_NE(error_of(truncated).find("incomplete"), std::string::npos);
-  EXPECT_NE(error_of("").find("test.bvh:1:"), std::string::npos);
-  EXPECT_NE(error_of("HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 0\n}\nMOTION\nFrames: 1\nFrame Time: 0\n")
-                .find("frame time"),
-            std::string::npos);
+  EXPECT_THAT(error_of(truncated), HasSubstr("incomplete"));
+  EXPECT_THAT(error_of(""), HasSubstr("test.bvh:1:"));
+  EXPECT_THAT(error_of("HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 0\n}\nMOTION\nFrames: 1\nFrame Time: 0\n"),
+              HasSubstr("frame time"));
   EXPECT_THROW(read_bvh(shared("assets/mocap/does_not_exist.bvh")), InputError);
 }
 

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <limits>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -12,6 +13,8 @@
 
 namespace doppel::io {
 namespace {
+
+using ::testing::HasSubstr;
 
 // Landmark i at (10 i, 1000 + i) with visibility i / 100: every slot says where it came from.
 PoseLandmarks numbered() {
@@ -86,7 +89,7 @@ TEST(OpenPoseJson, WritesTheFileAndNamesItWhenItCannot) {
     write_openpose_json(dir / "missing/a_keypoints.json", {});
     FAIL() << "no error";
   } catch (const OutputError& e) {
-    EXPECT_NE(std::string(e.what()).find("missing/a_keypoints.json"), std::string::npos) << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("missing/a_keypoints.json")) << e.what();
   }
 }
 

@@ -8,6 +8,7 @@
 #include <random>
 
 #include <fmt/format.h>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -17,6 +18,8 @@
 
 namespace doppel::io {
 namespace {
+
+using ::testing::HasSubstr;
 
 namespace fs = std::filesystem;
 
@@ -159,25 +162,25 @@ TEST_F(TargetFile, ExtraFilesAreListedAndChecked) {
   EXPECT_TRUE(listed);
   EXPECT_NO_THROW(read_target(path_));
   spit(path_ / "body.gltf", R"({"asset": {"version": "2.1"}})");
-  EXPECT_NE(read_error(path_).find("body.gltf: checksum mismatch"), std::string::npos) << read_error(path_);
+  EXPECT_THAT(read_error(path_), HasSubstr("body.gltf: checksum mismatch")) << read_error(path_);
 }
 
 TEST_F(TargetFile, MissingDirectory) {
-  EXPECT_NE(read_error(dir_ / "bob.doppel").find("bob.doppel: no such target"), std::string::npos);
+  EXPECT_THAT(read_error(dir_ / "bob.doppel"), HasSubstr("bob.doppel: no such target"));
   spit(dir_ / "plain.doppel", "x");
-  EXPECT_NE(read_error(dir_ / "plain.doppel").find("plain.doppel: not a doppel target"), std::string::npos);
+  EXPECT_THAT(read_error(dir_ / "plain.doppel"), HasSubstr("plain.doppel: not a doppel target"));
 }
 
 TEST_F(TargetFile, MissingManifest) {
   fs::remove(path_ / "manifest.json");
-  EXPECT_NE(read_error(path_).find("manifest.json: missing"), std::string::npos) << read_error(path_);
+  EXPECT_THAT(read_error(path_), HasSubstr("manifest.json: missing")) << read_error(path_);
 }
 
 TEST_F(TargetFile, ForeignJson) {
   spit(path_ / "manifest.json", R"({"asset": {"version": "2.0"}})");
-  EXPECT_NE(read_error(path_).find("manifest.json: not a doppel target"), std::string::npos) << read_error(path_);
+  EXPECT_THAT(read_error(path_), HasSubstr("manifest.json: not a doppel target")) << read_error(path_);
   spit(path_ / "manifest.json", "PK\x03\x04");
-  EXPECT_NE(read_error(path_).find("manifest.json: not JSON"), std::string::npos) << read_error(path_);
+  EXPECT_THAT(read_error(path_), HasSubstr("manifest.json: not JSON")) << read_error(path_);
 }
 
 TEST_F(TargetFile, OtherVersion) {
@@ -185,14 +188,14 @@ TEST_F(TargetFile, OtherVersion) {
   manifest["format_version"] = TargetModel::kFormatVersion + 1;
   spit(path_ / "manifest.json", manifest.dump());
   const std::string e = read_error(path_);
-  EXPECT_NE(e.find("manifest.json: format_version 2, this build reads format_version 1"), std::string::npos) << e;
+  EXPECT_THAT(e, HasSubstr("manifest.json: format_version 2, this build reads format_version 1")) << e;
 }
 
 TEST_F(TargetFile, TruncatedRestVertices) {
   const std::string bytes = slurp(path_ / "rest_vertices.bin");
   spit(path_ / "rest_vertices.bin", bytes.substr(0, bytes.size() - 5));
   const std::string e = read_error(path_);
-  EXPECT_NE(e.find("rest_vertices.bin: 7195 bytes, the manifest lists 7200 (truncated)"), std::string::npos) << e;
+  EXPECT_THAT(e, HasSubstr("rest_vertices.bin: 7195 bytes, the manifest lists 7200 (truncated)")) << e;
 }
 
 TEST_F(TargetFile, FlippedByteInAPng) {
@@ -200,13 +203,13 @@ TEST_F(TargetFile, FlippedByteInAPng) {
   bytes[bytes.size() / 2] ^= 0x10;
   spit(path_ / "views/01_texture.png", bytes);
   const std::string e = read_error(path_);
-  EXPECT_NE(e.find("views/01_texture.png: checksum mismatch"), std::string::npos) << e;
+  EXPECT_THAT(e, HasSubstr("views/01_texture.png: checksum mismatch")) << e;
 }
 
 TEST_F(TargetFile, MissingViewImage) {
   fs::remove(path_ / "views/00_image.png");
   const std::string e = read_error(path_);
-  EXPECT_NE(e.find("views/00_image.png: missing"), std::string::npos) << e;
+  EXPECT_THAT(e, HasSubstr("views/00_image.png: missing")) << e;
 }
 
 // A PNG swapped for another one with a fresh checksum: its size is still checked.
@@ -222,14 +225,13 @@ TEST_F(TargetFile, ImageOfTheWrongSize) {
     }
   spit(path_ / "manifest.json", manifest.dump());
   const std::string e = read_error(path_);
-  EXPECT_NE(e.find("views/00_mask.png: 32×32 8-bit grey, expected 48×80 8-bit grey"), std::string::npos) << e;
+  EXPECT_THAT(e, HasSubstr("views/00_mask.png: 32×32 8-bit grey, expected 48×80 8-bit grey")) << e;
 }
 
 TEST_F(TargetFile, SizesAgainstTheBodyModel) {
-  EXPECT_NE(read_error(path_, 19158).find("manifest.json: 300 rest vertices, this body model has 19158"),
-            std::string::npos);
-  EXPECT_NE(read_error(path_, 0, 72).find("poses have 75 values, this body model has 72"), std::string::npos);
-  EXPECT_NE(read_error(path_, 0, 0, 10).find("shape has 12 values, this body model has 10"), std::string::npos);
+  EXPECT_THAT(read_error(path_, 19158), HasSubstr("manifest.json: 300 rest vertices, this body model has 19158"));
+  EXPECT_THAT(read_error(path_, 0, 72), HasSubstr("poses have 75 values, this body model has 72"));
+  EXPECT_THAT(read_error(path_, 0, 0, 10), HasSubstr("shape has 12 values, this body model has 10"));
 }
 
 TEST_F(TargetFile, WritingOverATargetReplacesIt) {

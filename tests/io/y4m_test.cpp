@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
@@ -22,6 +23,8 @@
 
 namespace doppel::io {
 namespace {
+
+using ::testing::HasSubstr;
 
 using doppel::testing::TempDir;
 
@@ -279,8 +282,7 @@ TEST(Y4mSourceTest, MissingFrameRateIsAWarningAnd25Fps) {
   spdlog::set_default_logger(previous);
   EXPECT_EQ(m.source.info().fps.num, 25);
   EXPECT_EQ(m.source.info().fps.den, 1);
-  EXPECT_NE(log.str().find("clip.y4m: the y4m header gives no frame rate (F); assuming 25 fps"),
-            std::string::npos)
+  EXPECT_THAT(log.str(), HasSubstr("clip.y4m: the y4m header gives no frame rate (F); assuming 25 fps"))
       << log.str();
 }
 

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <vector>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
@@ -16,6 +17,8 @@
 
 namespace doppel::render {
 namespace {
+
+using ::testing::HasSubstr;
 
 // Gradients, smooth texture and hard-edged shapes, noise-free.
 cv::Mat scene(int w, int h) {
@@ -205,12 +208,12 @@ TEST(CleanPlate, BadFramesAndMasksAreUsageErrors) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(message(scene(80, 48), {}).find("80×48"), std::string::npos);
-  EXPECT_NE(message(frame, cv::Mat::zeros(48, 64, CV_8UC1)).find("CV_32F"), std::string::npos);
-  EXPECT_NE(message(frame, cv::Mat::zeros(40, 64, CV_32F)).find("64×40"), std::string::npos);
+  EXPECT_THAT(message(scene(80, 48), {}), HasSubstr("80×48"));
+  EXPECT_THAT(message(frame, cv::Mat::zeros(48, 64, CV_8UC1)), HasSubstr("CV_32F"));
+  EXPECT_THAT(message(frame, cv::Mat::zeros(40, 64, CV_32F)), HasSubstr("64×40"));
   cv::Mat grey;
   cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
-  EXPECT_NE(message(grey, {}).find("BGR"), std::string::npos);
+  EXPECT_THAT(message(grey, {}), HasSubstr("BGR"));
   CleanPlateOptions bad;
   bad.history = 0;
   EXPECT_THROW(CleanPlate{bad}, UsageError);

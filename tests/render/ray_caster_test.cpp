@@ -229,7 +229,8 @@ TEST(RayCaster, OneThreadAndTwoGiveTheSameBuffer) {
   EXPECT_EQ(cv::countNonZero(a.triangle != b.triangle), 0);
   EXPECT_EQ(cv::countNonZero(a.coverage != b.coverage), 0);
   EXPECT_EQ(cv::countNonZero(a.depth != b.depth), 0);
-  EXPECT_GE(one.timings().refit_ms, 0);
+  EXPECT_GT(one.timings().refit_ms, 0);
+  EXPECT_GT(two.timings().refit_ms, 0);
   EXPECT_GT(two.timings().trace_ms, 0);
 }
 

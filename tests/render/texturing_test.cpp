@@ -3,6 +3,7 @@
 #include <map>
 #include <numeric>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -19,6 +20,9 @@
 
 namespace doppel::render {
 namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 using doppel::testing::body_model;
 
@@ -183,7 +187,7 @@ TEST(Texturing, TurnaroundSeesAlmostEverythingAndItsMedianIsTheTexture) {
   for (const auto& w : s.target.warnings) std::printf("warning: %s\n", w.c_str());
   EXPECT_GT(fraction, 0.9);
   EXPECT_LT(error, 21);
-  for (const auto& w : s.target.warnings) EXPECT_EQ(w.find("back"), std::string::npos) << w;
+  for (const auto& w : s.target.warnings) EXPECT_THAT(w, Not(HasSubstr("back"))) << w;
 }
 
 double ssim_against_truth(const Turnaround& s, double yaw, const ViewTexturer& texturer) {
@@ -267,7 +271,7 @@ TEST(Texturing, SingleFrontViewWarnsOfTheBackAndTheMedianFillsIt) {
   const TargetModel target = baked_target({0}, s.truth_target, s.truth);
   for (const auto& w : target.warnings) std::printf("warning: %s\n", w.c_str());
   EXPECT_NE(std::find(target.warnings.begin(), target.warnings.end(), "the back was never seen"), target.warnings.end());
-  for (const auto& w : target.warnings) EXPECT_EQ(w.find("front"), std::string::npos) << w;
+  for (const auto& w : target.warnings) EXPECT_THAT(w, Not(HasSubstr("front"))) << w;
   // Seen from behind, the body is the median's colours everywhere: nothing black, and the torso's
   // orange (the hue of its synthetic colour) where the front showed it.
   const ViewTexturer texturer(model, target);

@@ -7,6 +7,7 @@
 #include <random>
 
 #include <fmt/format.h>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -25,6 +26,8 @@
 
 namespace doppel::solver {
 namespace {
+
+using ::testing::HasSubstr;
 
 using doppel::testing::body_model;
 
@@ -290,7 +293,7 @@ TEST(TargetFit, AViewWithoutAPersonIsNamed) {
     fit_target(body_model(), scene.views);
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("yaw 180"), std::string::npos) << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("yaw 180")) << e.what();
   }
   scene.views[1] = scene.views[0];
   scene.views[1].name = "empty.jpg";
@@ -300,7 +303,7 @@ TEST(TargetFit, AViewWithoutAPersonIsNamed) {
     fit_target(body_model(), scene.views);
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("empty.jpg"), std::string::npos) << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("empty.jpg")) << e.what();
   }
 }
 

@@ -1,4 +1,5 @@
-// The source shape consensus on synthetic landmarks of a walk by bodies of random shapes.
+// The source shape consensus on synthetic landmarks of a walk by bodies of random shapes: many
+// consensus solves (the short test of its errors is shape_consensus_test.cpp).
 #include "solver/shape_consensus.h"
 
 #include <cstdio>
@@ -96,16 +97,6 @@ TEST(ShapeConsensus, AGivenStatureScalesTheMeasuredProportions) {
     const double got = (mid(found, measure.joints_a) - mid(found, measure.joints_b)).norm();
     EXPECT_NEAR(got, want, 0.02) << body::kJointNames[measure.joints_a[0]] << "–" << body::kJointNames[measure.joints_b[0]];
   }
-}
-
-TEST(ShapeConsensus, AStatureNoShapeReachesIsAClearError) {
-  try {
-    body::shape_of_stature(body_model(), 2.9);
-    FAIL() << "no error";
-  } catch (const UsageError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("2.90 m"));
-  }
-  EXPECT_NEAR(body_model().shape(body::shape_of_stature(body_model(), 1.62)).stature, 1.62, 0.01);
 }
 
 }  // namespace

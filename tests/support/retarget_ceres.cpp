@@ -1,4 +1,4 @@
-#include "solver/retarget_ceres.h"
+#include "tests/support/retarget_ceres.h"
 
 #include <memory>
 

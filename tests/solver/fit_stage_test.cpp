@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "body/bvh_retarget.h"
@@ -13,6 +14,8 @@
 
 namespace doppel::solver {
 namespace {
+
+using ::testing::HasSubstr;
 
 using doppel::testing::body_model;
 using doppel::testing::shared;
@@ -94,7 +97,7 @@ TEST_F(FitStageTest, AbsurdLandmarksAreIgnoredNotFatal) {
   });
   ASSERT_EQ(out.size(), truth_.size());
   EXPECT_EQ(out[20]->fit->status, FitStatus::held);
-  EXPECT_NE(out[20]->fit->message.find("usable landmarks"), std::string::npos) << out[20]->fit->message;
+  EXPECT_THAT(out[20]->fit->message, HasSubstr("usable landmarks")) << out[20]->fit->message;
   EXPECT_EQ(out[21]->fit->status, FitStatus::fitted);
   EXPECT_LT(out[21]->fit->reprojection_px, 5.0);
   for (const auto& p : out) EXPECT_TRUE(p->fit->pose.size() == 0 || p->fit->pose.allFinite());
@@ -141,7 +144,7 @@ TEST(FitStageOptions, AStatureWithAShapeOrBeyondTheModelIsAClearError) {
     fit_stage_options(tall, body_model());
     FAIL() << "no error";
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("2.90 m"), std::string::npos) << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("2.90 m")) << e.what();
   }
   Config given = Config::defaults();
   given.set("fit.stature=1.8");

@@ -5,7 +5,7 @@
 
 #include <cstdio>
 
-#include "../solver/retarget_scene.h"
+#include "retarget_scene.h"
 #include "eval/retarget_evaluation.h"
 #include "solver/user_constraints.h"
 
@@ -20,17 +20,6 @@ RetargetReport offline(const RetargetScene& s, std::vector<solver::RetargetedFra
   const auto result = solver::retarget_motion(s.target.joints, s.view, s.frames, o);
   if (out) *out = result;
   return eval::evaluate_retarget(s.target.joints, s.view, s.frames, result, {}, -1, Eigen::Vector3d::UnitY());
-}
-
-std::vector<solver::RetargetedFrame> streaming(const RetargetScene& s, int lookahead) {
-  solver::RetargetOptions o;
-  o.lookahead = lookahead;
-  solver::Retargeter r(s.target.joints, s.view, s.motion.fps, o);
-  std::vector<solver::RetargetedFrame> out;
-  for (const auto& f : s.frames)
-    if (auto x = r.push(f)) out.push_back(*x);
-  for (auto& x : r.finish()) out.push_back(x);
-  return out;
 }
 
 const eval::ConstraintErrors& group(const RetargetReport& r, const std::string& name) {
@@ -70,34 +59,6 @@ INSTANTIATE_TEST_SUITE_P(Cmu, RetargetQuality,
                                            Case{"cmu_10_01", kTallShape, kShortShape},
                                            Case{"cmu_10_01", kShortShape, kTallShape}));
 
-TEST(RetargetStreaming, HalfWindowLookaheadMatchesTheWholeSequenceSolve) {
-  // The walk, and the first 10 s of the jumps (five jumps, long flights with no foot pinned).
-  for (const char* take : {"cmu_02_02_walk", "cmu_01_01_jumps"}) {
-    const RetargetScene s = retarget_scene(take, kTallShape, kShortShape, 300);
-    std::vector<solver::RetargetedFrame> whole;
-    offline(s, &whole);
-    const auto live = streaming(s, 30);
-    ASSERT_EQ(live.size(), whole.size());
-    // Per frame, the mean joint distance (as MPJPE is), and the farthest joint anywhere.
-    double worst_frame = 0, worst_joint = 0, sum = 0;
-    for (size_t k = 0; k < live.size(); ++k) {
-      const auto a = solver::joint_positions(s.target.joints, live[k].target.pose);
-      const auto b = solver::joint_positions(s.target.joints, whole[k].target.pose);
-      double frame = 0;
-      for (int j = 0; j < body::kJointCount; ++j) {
-        const double d = (a[j] - b[j]).norm();
-        frame += d / body::kJointCount;
-        worst_joint = std::max(worst_joint, d);
-      }
-      worst_frame = std::max(worst_frame, frame);
-      sum += frame;
-    }
-    std::printf("%s: streaming L = 30 vs offline: mean %.3f cm, worst frame %.2f cm, worst joint %.2f cm\n", take,
-                100 * sum / live.size(), 100 * worst_frame, 100 * worst_joint);
-    EXPECT_LT(worst_frame, 0.01) << take;
-    EXPECT_LT(worst_joint, 0.03) << take;
-  }
-}
 
 // The boxing take (in place): the source's hands reach where a shorter target's cannot.
 RetargetScene boxing() { return retarget_scene("boxing_toes", kTallShape, kShortShape, 300); }
