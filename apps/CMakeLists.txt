@@ -5,6 +5,7 @@ list(REMOVE_ITEM sources "${CMAKE_CURRENT_SOURCE_DIR}/main.cpp")
 add_library(doppel_apps STATIC ${sources})
 add_library(doppel::apps ALIAS doppel_apps)
 target_include_directories(doppel_apps PUBLIC "${PROJECT_SOURCE_DIR}")
+target_precompile_headers(doppel_apps REUSE_FROM doppel_core)
 target_link_libraries(doppel_apps PUBLIC doppel::stream doppel::detect doppel::body doppel::solver doppel::render doppel::eval CLI11::CLI11)
 target_compile_definitions(doppel_apps PUBLIC DOPPEL_VERSION="${PROJECT_VERSION}")
 

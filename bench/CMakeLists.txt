@@ -14,6 +14,7 @@ foreach(src ${sources})
   add_executable(${name} "${src}")
   target_link_libraries(${name} PRIVATE ${libs} benchmark::benchmark)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bench")
+  target_precompile_headers(${name} REUSE_FROM doppel_core)
 endforeach()
 # The Ceres reference retargeter is the baseline the banded solver's speed is measured against.
 target_link_libraries(retarget_bench PRIVATE doppel::test_support)

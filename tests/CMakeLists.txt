@@ -5,11 +5,12 @@ include(doppel_tests)
 # Where the tests find the shared data, the checkout and the doppel binary (testing.h).
 add_library(doppel_testing STATIC testing_paths.cpp)
 target_include_directories(doppel_testing PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(doppel_testing PUBLIC GTest::gtest)
-target_compile_definitions(doppel_testing PRIVATE
-  DOPPEL_SHARED_DEFAULT="${DOPPEL_SHARED}"
-  DOPPEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  DOPPEL_CLI="$<TARGET_FILE:doppel>")
+target_link_libraries(doppel_testing PUBLIC doppel::core GTest::gtest GTest::gmock)
+# The test programs reuse this precompiled header (cmake/doppel_library.cmake says why).
+target_precompile_headers(doppel_testing PRIVATE ${DOPPEL_PCH_HEADERS} <gtest/gtest.h> <gmock/gmock.h>)
+# On the source, not the target: the precompiled header below must not carry them.
+set_source_files_properties(testing_paths.cpp PROPERTIES COMPILE_DEFINITIONS
+  "DOPPEL_SHARED_DEFAULT=\"${DOPPEL_SHARED}\";DOPPEL_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";DOPPEL_CLI=\"$<TARGET_FILE:doppel>\"")
 
 # One build target per tier and extra label (tests_unit, tests_threaded, ...): the programs a
 # preset builds (CMakePresets.json).
