@@ -59,16 +59,15 @@ class DenormalsOff {
   unsigned saved_;
 };
 
-// Lane `i` of a packet: a primary ray from the camera centre through image point (x, y) (continuous
-// pixel coordinates). The direction's z is 1, so the hit distance t is the hit's camera-frame z.
-void set_ray(RTCRayHit16& packet, int i, const Camera& camera, double x, double y) {
+// Lane `i` of a packet: a ray from the camera centre along (dx, dy, 1) over [tnear, tfar].
+void set_lane(RTCRayHit16& packet, int i, float dx, float dy, float tnear, float tfar) {
   RTCRay16& r = packet.ray;
   r.org_x[i] = r.org_y[i] = r.org_z[i] = 0;
-  r.dir_x[i] = static_cast<float>((x - camera.cx) / camera.fx);
-  r.dir_y[i] = static_cast<float>((y - camera.cy) / camera.fy);
+  r.dir_x[i] = dx;
+  r.dir_y[i] = dy;
   r.dir_z[i] = 1;
-  r.tnear[i] = static_cast<float>(kNearPlane);
-  r.tfar[i] = kInf;
+  r.tnear[i] = tnear;
+  r.tfar[i] = tfar;
   r.time[i] = 0;
   r.mask[i] = ~0u;
   r.id[i] = 0;
@@ -77,23 +76,17 @@ void set_ray(RTCRayHit16& packet, int i, const Camera& camera, double x, double 
   packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
 }
 
-// Lane `i` left out of a packet (its valid flag 0). The mask alone is not enough: where the CPU has
+// A primary ray through image point (x, y) (continuous pixel coordinates). The direction's z is
+// 1, so the hit distance t is the hit's camera-frame z.
+void set_ray(RTCRayHit16& packet, int i, const Camera& camera, double x, double y) {
+  set_lane(packet, i, static_cast<float>((x - camera.cx) / camera.fx), static_cast<float>((y - camera.cy) / camera.fy),
+           static_cast<float>(kNearPlane), kInf);
+}
+
+// A lane left out of a packet (its valid flag 0). The mask alone is not enough: where the CPU has
 // no 16-wide kernels (AVX2), Embree traces a 16-packet as a ray stream, which takes a ray with
 // tnear > tfar as the inactive one and asserts that every ray is finite.
-void set_inactive(RTCRayHit16& packet, int i) {
-  RTCRay16& r = packet.ray;
-  r.org_x[i] = r.org_y[i] = r.org_z[i] = 0;
-  r.dir_x[i] = r.dir_y[i] = 0;
-  r.dir_z[i] = 1;
-  r.tnear[i] = 1;
-  r.tfar[i] = 0;
-  r.time[i] = 0;
-  r.mask[i] = ~0u;
-  r.id[i] = 0;
-  r.flags[i] = 0;
-  packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-  packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-}
+void set_inactive(RTCRayHit16& packet, int i) { set_lane(packet, i, 0, 0, 1, 0); }
 
 bool hit(const RTCRayHit16& packet, int i) { return packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID; }
 

@@ -67,4 +67,21 @@ inline std::vector<nlohmann::json> read_json_lines(const std::filesystem::path& 
   return lines;
 }
 
+inline nlohmann::json read_json(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+// Frames in a file as FFmpeg counts them: the independent truth for conservation tests.
+inline int64_t ffprobe_frames(const std::string& path, const TempDir& dir) {
+  auto r = sh("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+              "stream=nb_read_frames -of csv=p=0 " + quote(path), dir);
+  return r.status == 0 ? std::stoll(r.out) : -1;
+}
+
+inline std::string vtest() { return quote(shared("data/real/vtest.avi").string()); }
+
+// Runs of the stream alone (no Detect), for tests that count frames and bytes.
+inline const std::string stream_only = " --set run.detect=false";
+
 }  // namespace doppel::testing

@@ -18,12 +18,6 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 namespace fs = std::filesystem;
 
-std::string vtest() { return quote(shared("data/real/vtest.avi").string()); }
-
-// The Conservation tests count frames and bytes through the stream alone; Detect over whole
-// clips is detect_cli_test.cpp's WholeClip.
-const std::string stream_only = " --set run.detect=false";
-
 TEST(Cli, VersionAndHelp) {
   TempDir dir;
   auto v = sh("$DOPPEL --version", dir);

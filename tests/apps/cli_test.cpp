@@ -18,17 +18,6 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 namespace fs = std::filesystem;
 
-std::string vtest() { return quote(shared("data/real/vtest.avi").string()); }
-
-// The Conservation tests count frames and bytes through the stream alone; Detect over whole
-// clips is detect_cli_test.cpp's WholeClip.
-const std::string stream_only = " --set run.detect=false";
-
-nlohmann::json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
-
 // Shell that waits (up to 60 s) until `path` holds at least `bytes` bytes: the run is under way.
 std::string wait_for_bytes(const std::string& path, int64_t bytes) {
   return "for i in $(seq 600); do [ $(stat -c %s " + quote(path) + " 2>/dev/null || echo 0) -ge " +

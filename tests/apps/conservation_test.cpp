@@ -18,24 +18,6 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 namespace fs = std::filesystem;
 
-std::string vtest() { return quote(shared("data/real/vtest.avi").string()); }
-
-// The Conservation tests count frames and bytes through the stream alone; Detect over whole
-// clips is detect_cli_test.cpp's WholeClip.
-const std::string stream_only = " --set run.detect=false";
-
-nlohmann::json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
-
-// Frames in a file as FFmpeg counts them: the independent truth for conservation tests.
-int64_t ffprobe_frames(const std::string& path, const TempDir& dir) {
-  auto r = sh("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-              "stream=nb_read_frames -of csv=p=0 " + quote(path), dir);
-  return r.status == 0 ? std::stoll(r.out) : -1;
-}
-
 TEST(Conservation, VtestAviKeepsAll795FramesThroughAPipe) {
   TempDir dir;
   auto stats = dir / "stats.json";

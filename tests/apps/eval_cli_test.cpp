@@ -44,11 +44,6 @@ std::vector<cv::Mat> textures(int n, int seed) {
   return v;
 }
 
-nlohmann::json read_json(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
-
 TEST(EvalCli, ScoresADelayedReferenceAndWritesAllThreeOutputs) {
   TempDir dir;
   const std::vector<cv::Mat> pred = textures(8, 10);

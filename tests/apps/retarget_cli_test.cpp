@@ -19,11 +19,6 @@ const char* kShort = "gender=0,height=0.4,weight=0.6";
 
 std::string walk() { return quote(shared("assets/mocap/cmu_02_02_walk.bvh").string()); }
 
-nlohmann::json read_json(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
-
 TEST(RetargetCli, CarriesAWalkOntoAShorterBodyAndReportsTable2Figures) {
   TempDir dir;
   const Shell r = sh(std::string("$DOPPEL retarget -q --motion ") + walk() + " --source-shape " + kTall +
