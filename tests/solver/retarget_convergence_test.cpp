@@ -2,14 +2,8 @@
 // same minimum.
 #include <gtest/gtest.h>
 
-#include <random>
-
-#include <Eigen/Cholesky>
-
 #include "retarget_scene.h"
-#include "solver/block_tridiagonal.h"
 #include "tests/support/retarget_ceres.h"
-#include "solver/user_constraints.h"
 
 namespace doppel::testing {
 namespace {
