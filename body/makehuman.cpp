@@ -29,9 +29,10 @@ std::string read_text(const fs::path& path) {
   throw InputError(path.string() + ":" + std::to_string(line) + ": " + what);
 }
 
-// Splits on blanks; strips a trailing '\r' so CRLF files read like LF ones.
-std::vector<std::string_view> fields(std::string_view line) {
-  std::vector<std::string_view> out;
+// Splits on blanks into `out` (reused from line to line: the assets are a million lines);
+// strips a trailing '\r' so CRLF files read like LF ones.
+void split_fields(std::string_view line, std::vector<std::string_view>& out) {
+  out.clear();
   size_t i = 0;
   while (i < line.size()) {
     while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
@@ -40,7 +41,6 @@ std::vector<std::string_view> fields(std::string_view line) {
     if (j > i) out.push_back(line.substr(i, j - i));
     i = j;
   }
-  return out;
 }
 
 bool parse_double(std::string_view s, double& v) {
@@ -82,8 +82,10 @@ Mesh load_obj(const fs::path& path, const std::string& group) {
   const std::string text = read_text(path);
   Mesh mesh;
   bool in_group = false;
+  std::vector<std::string_view> f;
+  std::vector<int> v, t;
   for_each_line(text, [&](size_t line, std::string_view raw) {
-    const auto f = fields(raw);
+    split_fields(raw, f);
     if (f.empty() || f[0][0] == '#') return;
     if (f[0] == "v") {
       Eigen::Vector3d p;
@@ -100,7 +102,8 @@ Mesh load_obj(const fs::path& path, const std::string& group) {
       in_group = f.size() > 1 && f[1] == group;
     } else if (f[0] == "f" && in_group) {
       if (f.size() < 4) fail(path, line, "face with fewer than 3 corners");
-      std::vector<int> v, t;
+      v.clear();
+      t.clear();
       for (size_t i = 1; i < f.size(); ++i) {
         const auto slash = f[i].find('/');
         int vi = 0, ti = 0;
@@ -218,8 +221,12 @@ BoneWeights load_mhw(const fs::path& path, const Rig& rig, int vertex_count) {
 Target load_target(const fs::path& path, int vertex_count) {
   const std::string text = read_text(path);
   Target target;
+  const auto lines = static_cast<size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  target.vertices.reserve(lines);
+  target.offsets.reserve(lines);
+  std::vector<std::string_view> f;
   for_each_line(text, [&](size_t line, std::string_view raw) {
-    const auto f = fields(raw);
+    split_fields(raw, f);
     if (f.empty() || f[0][0] == '#') return;
     int v = 0;
     Eigen::Vector3d d;

@@ -134,10 +134,10 @@ void Pipeline::run_stage(size_t i) {
     }
   } catch (const Error& e) {
     fail(e, EndReason::error);
-    abort_.store(true);
+    request_stop(StopMode::abandon);  // a dropping or paced source checks only the stop flag
   } catch (const std::exception& e) {
     fail(Error(ExitCode::failure, stage.name() + ": " + e.what()), EndReason::error);
-    abort_.store(true);
+    request_stop(StopMode::abandon);
   }
   out.push(nullptr, abort_);
 }

@@ -7,7 +7,7 @@ doppel_tests(solver unit LINK ${link} SOURCES contacts_test.cpp motion_smoothing
 # the retargeter over the CMU takes.
 doppel_tests(solver integration LINK ${link} SOURCES fit_stage_test.cpp retarget_evaluation_test.cpp
              target_fit_test.cpp)
-# Convergence studies: many solves from random starts or shapes, the streaming solve against the
-# whole-sequence one. Their costs run under ASan in the shorter tests above.
-doppel_tests(solver e2e LINK ${link} SOURCES retarget_convergence_test.cpp retarget_streaming_test.cpp
-             shape_consensus_study_test.cpp)
+# Studies: many solves from random starts or shapes, the streaming solve against the
+# whole-sequence one, every CMU take and pair. Their code runs under ASan in the shorter tests above.
+doppel_tests(solver e2e LINK ${link} SOURCES retarget_convergence_test.cpp retarget_evaluation_study_test.cpp
+             retarget_streaming_test.cpp shape_consensus_study_test.cpp)

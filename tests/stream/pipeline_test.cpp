@@ -1,5 +1,7 @@
 #include "stream/pipeline.h"
 
+#include <algorithm>
+#include <atomic>
 #include <fstream>
 #include <set>
 #include <thread>
@@ -188,6 +190,85 @@ TEST(Pipeline, StageExceptionEndsTheRunNamingTheStage) {
   EXPECT_THAT(r.error->what(), HasSubstr("failing: solver exploded"));
   EXPECT_LE(p.stats().frames_out(), 10);
 }
+
+// A stage error ends the run in every source mode: a blocking source's push gives up, a dropping
+// or paced one (which never blocks) stops reading. The 11th frame to reach the second stage fails
+// with an output error.
+enum class SourceMode { blocking, drop, pace };
+
+class PassStage : public MapStage {
+ public:
+  std::string name() const override { return "pass"; }
+  void process(FramePacket&) override {}
+};
+
+class ErrorStage : public MapStage {
+ public:
+  explicit ErrorStage(const std::atomic<int64_t>& reads) : reads_(reads) {}
+  std::string name() const override { return "erring"; }
+  void process(FramePacket&) override {
+    if (++seen_ < 11) return;
+    reads_at_error = reads_.load();
+    throw OutputError("erring: cannot write the 11th frame");
+  }
+  std::atomic<int64_t> reads_at_error{-1};
+
+ private:
+  const std::atomic<int64_t>& reads_;
+  int seen_ = 0;
+};
+
+class StageErrorInEveryMode : public ::testing::TestWithParam<SourceMode> {};
+
+TEST_P(StageErrorInEveryMode, EndsTheRunWithTheStagesErrorAndReadsLittleMore) {
+  constexpr size_t kCapacity = 4;
+  // Unbounded in practice: paced at 1 kHz this input would play for 100 s.
+  auto source = std::make_unique<NumberedSource>(100000, GetParam() != SourceMode::blocking);
+  std::atomic<int64_t> reads{0};
+  // A camera delivers a frame a millisecond at most: without a wait a dropping source would read
+  // thousands in the microseconds the failing stage takes to report.
+  const bool camera = GetParam() == SourceMode::drop;
+  source->before_read = [&](int64_t) {
+    if (camera) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    ++reads;
+  };
+  auto error_stage = std::make_unique<ErrorStage>(reads);
+  auto* failing = error_stage.get();
+  std::vector<std::unique_ptr<Stage>> stages;
+  stages.push_back(std::make_unique<PassStage>());
+  stages.push_back(std::move(error_stage));
+  const size_t hops = stages.size() + 1;
+  auto sink = std::make_unique<CollectSink>();
+  auto* out = sink.get();
+  PipelineOptions o = options(kCapacity, GetParam() == SourceMode::drop);
+  o.pace = GetParam() == SourceMode::pace;
+  Pipeline p(std::move(source), std::move(stages), std::move(sink), o);
+  const RunResult r = p.run();
+  ASSERT_TRUE(r.error);
+  EXPECT_EQ(r.reason, EndReason::error);
+  EXPECT_EQ(r.error->code(), ExitCode::output);
+  EXPECT_THAT(r.error->what(), HasSubstr("erring: cannot write the 11th frame"));
+  ASSERT_GE(failing->reads_at_error.load(), 11);
+  // After the error the source reads at most what the queues hold, plus the read under way.
+  EXPECT_LE(reads.load() - failing->reads_at_error.load(), static_cast<int64_t>(kCapacity * hops) + 1);
+  // What reached the output came in order, before the failing frame, and the output was closed.
+  EXPECT_TRUE(std::is_sorted(out->numbers.begin(), out->numbers.end()));
+  EXPECT_EQ(std::adjacent_find(out->numbers.begin(), out->numbers.end()), out->numbers.end());
+  EXPECT_LE(out->numbers.size(), 10u);
+  EXPECT_GE(out->closes, 1);
+}
+
+std::string mode_name(const ::testing::TestParamInfo<SourceMode>& info) {
+  switch (info.param) {
+    case SourceMode::blocking: return "blocking";
+    case SourceMode::drop: return "drop";
+    case SourceMode::pace: return "pace";
+  }
+  return "";
+}
+
+INSTANTIATE_TEST_SUITE_P(Pipeline, StageErrorInEveryMode,
+                         ::testing::Values(SourceMode::blocking, SourceMode::drop, SourceMode::pace), mode_name);
 
 class SlowStage : public MapStage {
  public:
