@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <opencv2/core/hal/hal.hpp>
+#include <opencv2/core/hal/intrin.hpp>
 
 namespace doppel::io {
 
@@ -97,11 +98,49 @@ struct PlanarRow {
   uint8_t *b, *g, *r;
 };
 
+// The row kernels below run eight or sixteen pixels at a time through OpenCV's universal
+// intrinsics (SSE2 on any x86-64), with the same integer arithmetic as the scalar forms they
+// finish each row with, so the results are bit-identical.
+using cv::v_int16x8;
+using cv::v_int32x4;
+using cv::v_uint8x16;
+using cv::v_uint16x8;
+
+v_int16x8 widen(const uint8_t* p) { return cv::v_reinterpret_as_s16(cv::v_load_expand(p)); }
+
+// a·ka + b·kb + c·kc + bias for eight int16 triples, in two int32 halves.
+struct Sum32 {
+  v_int32x4 lo, hi;
+};
+Sum32 weighted3(v_int16x8 a, v_int16x8 b, v_int16x8 c, int16_t ka, int16_t kb, int16_t kc, int32_t bias) {
+  const v_int16x8 kab = cv::v_reinterpret_as_s16(cv::v_setall_s32(static_cast<int32_t>(
+      static_cast<uint16_t>(ka) | (static_cast<uint32_t>(static_cast<uint16_t>(kb)) << 16))));
+  v_int16x8 ab0, ab1;
+  cv::v_zip(a, b, ab0, ab1);
+  v_int32x4 c0, c1;
+  cv::v_mul_expand(c, cv::v_setall_s16(kc), c0, c1);
+  const v_int32x4 vb = cv::v_setall_s32(bias);
+  return {cv::v_dotprod(ab0, kab, c0 + vb), cv::v_dotprod(ab1, kab, c1 + vb)};
+}
+
+// Shifts right, rounds toward −∞ as >> does, and saturates to 0..255 as clamp8 does.
+template <int shift>
+cv::v_uint8x16 to_u8(const Sum32& a, const Sum32& b) {
+  return cv::v_pack_u(cv::v_pack(cv::v_shr<shift>(a.lo), cv::v_shr<shift>(a.hi)),
+                      cv::v_pack(cv::v_shr<shift>(b.lo), cv::v_shr<shift>(b.hi)));
+}
+
 void luma_row(const PlanarRow& in, int w, const Forward& k, uint8_t* __restrict y) {
   const uint8_t* __restrict bp = in.b;
   const uint8_t* __restrict gp = in.g;
   const uint8_t* __restrict rp = in.r;
-  for (int x = 0; x < w; ++x) y[x] = static_cast<uint8_t>(luma(k, rp[x], gp[x], bp[x]));
+  int x = 0;
+  for (; x + 16 <= w; x += 16) {
+    const Sum32 a = weighted3(widen(rp + x), widen(gp + x), widen(bp + x), k.yr, k.yg, k.yb, k.y_bias);
+    const Sum32 b = weighted3(widen(rp + x + 8), widen(gp + x + 8), widen(bp + x + 8), k.yr, k.yg, k.yb, k.y_bias);
+    cv::v_store(y + x, to_u8<15>(a, b));
+  }
+  for (; x < w; ++x) y[x] = static_cast<uint8_t>(luma(k, rp[x], gp[x], bp[x]));
 }
 
 void chroma444_row(const PlanarRow& in, int w, const std::array<int16_t, 3>& k,
@@ -130,7 +169,25 @@ void inverse_row(const uint8_t* __restrict y, const int16_t* __restrict cb16,
   uint8_t* __restrict bp = out.b;
   uint8_t* __restrict gp = out.g;
   uint8_t* __restrict rp = out.r;
-  for (int x = 0; x < w; ++x) {
+  const v_int16x8 offset = cv::v_setall_s16(k.y_offset16), neutral = cv::v_setall_s16(128 * 16);
+  auto eight = [&](int x, Sum32& r, Sum32& g, Sum32& b) {
+    const v_int16x8 ly = cv::v_shl<4>(widen(y + x)) - offset;
+    const v_int16x8 u = cv::v_load(cb16 + x) - neutral, v = cv::v_load(cr16 + x) - neutral;
+    const v_int16x8 zero = cv::v_setzero_s16();
+    r = weighted3(ly, v, zero, k.y, k.vr, 0, 1 << 16);
+    g = weighted3(ly, u, v, k.y, static_cast<int16_t>(-k.ug), static_cast<int16_t>(-k.vg), 1 << 16);
+    b = weighted3(ly, u, zero, k.y, k.ub, 0, 1 << 16);
+  };
+  int x = 0;
+  for (; x + 16 <= w; x += 16) {
+    Sum32 r0, g0, b0, r1, g1, b1;
+    eight(x, r0, g0, b0);
+    eight(x + 8, r1, g1, b1);
+    cv::v_store(rp + x, to_u8<17>(r0, r1));
+    cv::v_store(gp + x, to_u8<17>(g0, g1));
+    cv::v_store(bp + x, to_u8<17>(b0, b1));
+  }
+  for (; x < w; ++x) {
     const Rgb17 p = inverse_pixel(k, y[x], cb16[x], cr16[x]);
     bp[x] = clamp8(p.b >> 17);
     gp[x] = clamp8(p.g >> 17);
@@ -207,7 +264,10 @@ Taps vertical_taps(Chroma c, bool cr, int y, int rows) {
 }
 
 void blend_rows(const uint8_t* a, const uint8_t* b, Taps t, int n, int16_t* __restrict out) {
-  for (int j = 0; j < n; ++j) out[j] = static_cast<int16_t>(t.w0 * a[j] + t.w1 * b[j]);
+  const v_int16x8 w0 = cv::v_setall_s16(static_cast<int16_t>(t.w0)), w1 = cv::v_setall_s16(static_cast<int16_t>(t.w1));
+  int j = 0;
+  for (; j + 8 <= n; j += 8) cv::v_store(out + j, cv::v_mul_wrap(widen(a + j), w0) + cv::v_mul_wrap(widen(b + j), w1));
+  for (; j < n; ++j) out[j] = static_cast<int16_t>(t.w0 * a[j] + t.w1 * b[j]);
 }
 
 // cw samples at weight 4 -> w samples at weight 16. Luma 2k lies a quarter chroma step before
@@ -225,13 +285,31 @@ void upsample_row(const int16_t* __restrict c, int cw, int w, Chroma chroma,
     if (2 * k + 1 < w) out[2 * k + 1] = centred ? 3 * c[k] + at(k + 1) : 2 * (c[k] + at(k + 1));
   };
   pair(0);
+  int k = 1;
+  // Eight chroma samples → sixteen luma positions, interleaved even/odd.
+  for (; k + 9 <= cw; k += 8) {
+    const v_int16x8 here = cv::v_load(c + k), before = cv::v_load(c + k - 1), after = cv::v_load(c + k + 1);
+    v_int16x8 even, odd;
+    if (centred) {
+      const v_int16x8 three = here + here + here;
+      even = three + before;
+      odd = three + after;
+    } else {
+      even = cv::v_shl<2>(here);
+      odd = cv::v_shl<1>(here + after);
+    }
+    v_int16x8 lo, hi;
+    cv::v_zip(even, odd, lo, hi);
+    cv::v_store(out + 2 * k, lo);
+    cv::v_store(out + 2 * k + 8, hi);
+  }
   if (centred) {
-    for (int k = 1; k < cw - 1; ++k) {
+    for (; k < cw - 1; ++k) {
       out[2 * k] = 3 * c[k] + c[k - 1];
       out[2 * k + 1] = 3 * c[k] + c[k + 1];
     }
   } else {
-    for (int k = 1; k < cw - 1; ++k) {
+    for (; k < cw - 1; ++k) {
       out[2 * k] = 4 * c[k];
       out[2 * k + 1] = 2 * (c[k] + c[k + 1]);
     }
@@ -250,12 +328,29 @@ void decimate_row(const uint8_t* __restrict c, int w, int cw, bool centred,
                                           : 2 * (at(x - 1) + at(x + 1)) + 4 * at(x));
   };
   one(0);
+  int j = 1;
+  // Sixteen chroma samples from the even and odd luma samples around them.
+  for (; j + 17 <= cw && 2 * j + 33 <= w; j += 16) {
+    v_uint8x16 left, here, next, right;  // luma 2j−1, 2j, 2j+1, 2j+2 for each of the sixteen
+    cv::v_load_deinterleave(c + 2 * j - 1, left, here);
+    cv::v_load_deinterleave(c + 2 * j + 1, next, right);
+    v_uint16x8 l[2], h[2], n[2], r[2];
+    cv::v_expand(left, l[0], l[1]);
+    cv::v_expand(here, h[0], h[1]);
+    cv::v_expand(next, n[0], n[1]);
+    cv::v_expand(right, r[0], r[1]);
+    for (int half = 0; half < 2; ++half) {
+      const v_uint16x8 sum = centred ? l[half] + r[half] + (h[half] + n[half]) * cv::v_setall_u16(3)
+                                     : cv::v_shl<1>(l[half] + n[half]) + cv::v_shl<2>(h[half]);
+      cv::v_store(out + j + 8 * half, cv::v_reinterpret_as_s16(sum));
+    }
+  }
   if (centred) {
-    for (int j = 1; j < cw - 1; ++j) {
+    for (; j < cw - 1; ++j) {
       out[j] = static_cast<int16_t>(c[2 * j - 1] + 3 * (c[2 * j] + c[2 * j + 1]) + c[2 * j + 2]);
     }
   } else {
-    for (int j = 1; j < cw - 1; ++j) {
+    for (; j < cw - 1; ++j) {
       out[j] = static_cast<int16_t>(2 * (c[2 * j - 1] + c[2 * j + 1]) + 4 * c[2 * j]);
     }
   }
@@ -279,7 +374,15 @@ void chroma_row(const RgbRow& in, const std::array<int16_t, 3>& k, int n, uint8_
   const int16_t* __restrict rp = in.r.data();
   const int16_t* __restrict gp = in.g.data();
   const int16_t* __restrict bp = in.b.data();
-  for (int j = 0; j < n; ++j) c[j] = chroma<weight_bits>(k, rp[j], gp[j], bp[j]);
+  constexpr int shift = 15 + weight_bits;
+  constexpr int32_t bias = (128 << shift) + (1 << (shift - 1));
+  int j = 0;
+  for (; j + 16 <= n; j += 16) {
+    const Sum32 a = weighted3(cv::v_load(rp + j), cv::v_load(gp + j), cv::v_load(bp + j), k[0], k[1], k[2], bias);
+    const Sum32 b = weighted3(cv::v_load(rp + j + 8), cv::v_load(gp + j + 8), cv::v_load(bp + j + 8), k[0], k[1], k[2], bias);
+    cv::v_store(c + j, to_u8<shift>(a, b));
+  }
+  for (; j < n; ++j) c[j] = chroma<weight_bits>(k, rp[j], gp[j], bp[j]);
 }
 
 // Vertical triangle taps over luma rows 2i-1 .. 2i+2 for chroma row i (sum 8).
@@ -300,7 +403,14 @@ void vertical_sum(std::array<const int16_t*, 4> rows, std::array<int16_t, 4> w, 
   const int16_t* __restrict r1 = rows[1];
   const int16_t* __restrict r2 = rows[2];
   const int16_t* __restrict r3 = rows[3];
-  for (int j = 0; j < n; ++j) {
+  const v_int16x8 w0 = cv::v_setall_s16(w[0]), w1 = cv::v_setall_s16(w[1]), w2 = cv::v_setall_s16(w[2]),
+                  w3 = cv::v_setall_s16(w[3]);
+  int j = 0;
+  for (; j + 8 <= n; j += 8) {
+    cv::v_store(out + j, cv::v_mul_wrap(cv::v_load(r0 + j), w0) + cv::v_mul_wrap(cv::v_load(r1 + j), w1) +
+                             cv::v_mul_wrap(cv::v_load(r2 + j), w2) + cv::v_mul_wrap(cv::v_load(r3 + j), w3));
+  }
+  for (; j < n; ++j) {
     out[j] = static_cast<int16_t>(w[0] * r0[j] + w[1] * r1[j] + w[2] * r2[j] + w[3] * r3[j]);
   }
 }
