@@ -141,17 +141,20 @@ void BM_RenderParts(benchmark::State& state) {
     const auto t0 = Clock::now();
     plate.update(stream.background, stream.masks[i]);
     cv::Mat frame = stream.background.clone();
-    plate.plate().copyTo(frame, plate.occluded());
+    if (const cv::Rect area = plate.occluded_area(); !area.empty()) {
+      cv::Mat inside = frame(area);
+      plate.plate()(area).copyTo(inside, plate.occluded()(area));
+    }
     const auto t1 = Clock::now();
     const CameraBody posed = pose_in_camera(model(), shaped, stream.poses[i], camera_from_body);
     const auto t2 = Clock::now();
     caster.update(posed.vertices);
     caster.cast(stream.camera, hits);
     const auto t3 = Clock::now();
-    layer.create(frame.size(), CV_8UC4);
-    texturer.shade(hits, stream.poses[i], camera_from_body, layer);
+    texturer.shade_area(hits, stream.poses[i], camera_from_body, layer);
     const auto t4 = Clock::now();
-    composite(layer, frame, frame);
+    cv::Mat inside = frame(hits.area);
+    composite(layer, inside, inside);
     const auto t5 = Clock::now();
     benchmark::DoNotOptimize(frame.data);
     background += ms(t0, t1);

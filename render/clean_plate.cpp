@@ -99,8 +99,10 @@ void CleanPlate::update(const cv::Mat& frame_bgr, const cv::Mat& person_mask) {
 }
 
 void CleanPlate::occlusion(const cv::Mat& person_mask) {
-  occluded_.create(seen_.size(), CV_8UC1);
-  occluded_.setTo(0);
+  // Zero outside the last area already: only that needs clearing.
+  if (occluded_.empty()) occluded_ = cv::Mat::zeros(seen_.size(), CV_8UC1);
+  occluded_(occluded_area_).setTo(0);
+  occluded_area_ = {};
   if (person_mask.empty()) return;
   cv::Mat& person = person_;
   cv::compare(person_mask, options_.threshold, person, cv::CMP_GT);
@@ -112,6 +114,7 @@ void CleanPlate::occlusion(const cv::Mat& person_mask) {
   const cv::Rect grown = (box + cv::Point(-r, -r) + cv::Size(2 * r, 2 * r)) & cv::Rect({}, seen_.size());
   cv::dilate(person(grown), occluded_(grown), cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1}),
              {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  occluded_area_ = grown;
 }
 
 // Each pixel's samples go round its ring of `history` slots. Before a ring is full its unused

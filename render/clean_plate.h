@@ -56,6 +56,9 @@ class CleanPlate {
   const cv::Mat& seen() const { return seen_; }
   // The pixels the last update took as covered (thresholded, dilated mask), 8-bit 255/0.
   const cv::Mat& occluded() const { return occluded_; }
+  // A box holding every covered pixel of the last update (empty if none): what a frame needs
+  // to take from the plate.
+  const cv::Rect& occluded_area() const { return occluded_area_; }
   int frames() const { return frames_; }
 
  private:
@@ -70,6 +73,7 @@ class CleanPlate {
   std::vector<cv::Mat> ring_;                 // history × (rows × cols × 3), slot planes
   cv::Mat next_;                              // 8-bit: the slot the pixel's next sample goes in
   cv::Mat seen_, occluded_, plate_, fill_;
+  cv::Rect occluded_area_;
   cv::Mat person_, hole_;                     // scratch, kept to avoid a frame-sized allocation a frame
   // The median network's wires over one band: headers onto the ring's rows until first written,
   // then each wire's own buffer; `spare_` takes an exchange's min before it replaces the wire's.

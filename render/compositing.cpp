@@ -30,7 +30,14 @@ void composite(const cv::Mat& layer_bgra, const cv::Mat& background_bgr, cv::Mat
     auto* o = out_bgr.ptr<std::uint8_t>(y);
     for (int x = 0; x < background_bgr.cols; ++x, l += 4, b += 3, o += 3) {
       const int a = l[3];
-      for (int c = 0; c < 3; ++c) o[c] = static_cast<std::uint8_t>((a * l[c] + (255 - a) * b[c] + 127) / 255);
+      // Most pixels are either side of the silhouette, where the blend is one of the two exactly.
+      if (a == 0) {
+        if (o != b) o[0] = b[0], o[1] = b[1], o[2] = b[2];
+      } else if (a == 255) {
+        o[0] = l[0], o[1] = l[1], o[2] = l[2];
+      } else {
+        for (int c = 0; c < 3; ++c) o[c] = static_cast<std::uint8_t>((a * l[c] + (255 - a) * b[c] + 127) / 255);
+      }
     }
   }
 }

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <mutex>
 #include <string>
@@ -102,6 +103,7 @@ RTCIntersectContext coherent_context() {
 
 struct RayCaster::Impl {
   int vertex_count = 0;
+  std::vector<std::array<int, 3>> triangles;
   std::vector<int> used;        // the vertices some triangle refers to
   std::vector<float> vertices;  // x y z per vertex, plus the float of padding Embree reads past the end
   RTCDevice device = nullptr;
@@ -111,6 +113,11 @@ struct RayCaster::Impl {
   // The first pass's hits, read by the silhouette pass; one pixel wider on every side than the
   // area, where nothing is hit.
   cv::Mat1b centre_hit;
+  // Per vertex, its projection (pixels) if in front of the near plane; per tile of the area, 1 if
+  // some triangle's projected box (grown by a pixel) reaches it: the only tiles a ray can hit.
+  std::vector<cv::Point2f> projected;
+  std::vector<char> in_front;
+  std::vector<std::uint8_t> live_tiles;
   RayCastTimings timings;
 
   // Embree reports errors from whichever thread met them, the TBB workers included.
@@ -157,6 +164,7 @@ struct RayCaster::Impl {
     if (device) rtcReleaseDevice(device);
   }
 
+  void mark_live_tiles(const cv::Rect& area);
   void trace_centres(const Camera& camera, HitBuffer& out);
   void trace_silhouette(const Camera& camera, HitBuffer& out);
 };
@@ -176,6 +184,9 @@ RayCaster::RayCaster(std::vector<std::array<int, 3>> triangles, int vertex_count
   impl_ = std::make_unique<Impl>(threads);
   Impl& m = *impl_;
   m.vertex_count = vertex_count;
+  m.triangles = triangles;
+  m.projected.resize(vertex_count);
+  m.in_front.assign(vertex_count, 0);
   for (int v = 0; v < vertex_count; ++v)
     if (referenced[v]) m.used.push_back(v);
   m.vertices.assign(3 * static_cast<size_t>(vertex_count) + 1, 0.0f);
@@ -253,8 +264,10 @@ void RayCaster::cast(const Camera& camera, HitBuffer& out) {
   double lo_x = std::numeric_limits<double>::infinity(), lo_y = lo_x, hi_x = -lo_x, hi_y = -lo_x;
   for (int v : m.used) {
     const float* p = &m.vertices[3 * static_cast<size_t>(v)];
-    if (p[2] < kNearPlane) continue;
+    m.in_front[v] = p[2] >= kNearPlane;
+    if (!m.in_front[v]) continue;
     const double u = camera.fx * p[0] / p[2] + camera.cx, w = camera.fy * p[1] / p[2] + camera.cy;
+    m.projected[v] = {static_cast<float>(u), static_cast<float>(w)};
     lo_x = std::min(lo_x, u);
     hi_x = std::max(hi_x, u);
     lo_y = std::min(lo_y, w);
@@ -283,6 +296,7 @@ void RayCaster::cast(const Camera& camera, HitBuffer& out) {
   out.coverage.create(area.size());
   m.centre_hit.create(area.height + 2, area.width + 2);
   m.centre_hit = 0;
+  m.mark_live_tiles(area);
 
   m.arena.execute([&] {
     m.trace_centres(camera, out);
@@ -290,6 +304,29 @@ void RayCaster::cast(const Camera& camera, HitBuffer& out) {
   });
   m.check("trace the rays");
   m.timings.trace_ms = ms_since(start);
+}
+
+void RayCaster::Impl::mark_live_tiles(const cv::Rect& area) {
+  const int tiles_x = (area.width + kTile - 1) / kTile, tiles_y = (area.height + kTile - 1) / kTile;
+  live_tiles.assign(static_cast<size_t>(tiles_x) * tiles_y, 0);
+  for (const auto& t : triangles) {
+    // A triangle crossing the near plane projects without bounds: every tile may see it.
+    if (!in_front[t[0]] || !in_front[t[1]] || !in_front[t[2]]) {
+      std::fill(live_tiles.begin(), live_tiles.end(), 1);
+      return;
+    }
+    const cv::Point2f &a = projected[t[0]], &b = projected[t[1]], &c = projected[t[2]];
+    // A pixel's rays leave within half a pixel of its centre (the subsamples within 0.375); one
+    // pixel more of margin covers the rounding of the projection and of Embree's test.
+    const float lo_x = std::min({a.x, b.x, c.x}) - area.x - 1.5f, hi_x = std::max({a.x, b.x, c.x}) - area.x + 1.5f;
+    const float lo_y = std::min({a.y, b.y, c.y}) - area.y - 1.5f, hi_y = std::max({a.y, b.y, c.y}) - area.y + 1.5f;
+    const int tx0 = std::max(0, static_cast<int>(std::floor(lo_x)) / kTile);
+    const int tx1 = std::min(tiles_x - 1, static_cast<int>(std::floor(std::max(0.0f, hi_x))) / kTile);
+    const int ty0 = std::max(0, static_cast<int>(std::floor(lo_y)) / kTile);
+    const int ty1 = std::min(tiles_y - 1, static_cast<int>(std::floor(std::max(0.0f, hi_y))) / kTile);
+    for (int ty = ty0; ty <= ty1; ++ty)
+      std::fill_n(live_tiles.begin() + static_cast<std::ptrdiff_t>(ty) * tiles_x + tx0, std::max(0, tx1 - tx0 + 1), 1);
+  }
 }
 
 void RayCaster::Impl::trace_centres(const Camera& camera, HitBuffer& out) {
@@ -301,6 +338,16 @@ void RayCaster::Impl::trace_centres(const Camera& camera, HitBuffer& out) {
     alignas(64) int valid[16];
     for (int tile = range.begin(); tile != range.end(); ++tile) {
       const int r0 = (tile / tiles_x) * kTile, c0 = (tile % tiles_x) * kTile;
+      if (!live_tiles[tile]) {  // no ray here can hit: misses, without tracing
+        for (int r = r0; r < std::min(r0 + kTile, area.height); ++r)
+          for (int c = c0; c < std::min(c0 + kTile, area.width); ++c) {
+            out.triangle(r, c) = -1;
+            out.barycentric(r, c) = cv::Vec2f(0, 0);
+            out.depth(r, c) = kInf;
+            out.coverage(r, c) = 0.0f;
+          }
+        continue;
+      }
       for (int i = 0; i < 16; ++i) {
         const int r = r0 + i / kTile, c = c0 + i % kTile;
         valid[i] = r < area.height && c < area.width ? -1 : 0;

@@ -48,7 +48,9 @@ class RayCaster {
   // hit or miss differs from one of its 4-neighbours' also gets the kSilhouetteSubsamples rays, and
   // its coverage is hits / kSilhouetteSamples; elsewhere coverage is 1 (hit) or 0. Where the centre
   // missed and a subsample hit, the nearest subsample hit is kept. UsageError before any update()
-  // or for a camera without a size or positive focal lengths.
+  // or for a camera without a size or positive focal lengths. Tiles of the area that no triangle's
+  // projection reaches are filled as misses without tracing (all are traced when a triangle
+  // crosses the near plane).
   void cast(const Camera& camera, HitBuffer& out);
 
   const RayCastTimings& timings() const;

@@ -43,7 +43,10 @@ cv::Mat RenderStage::background(const FramePacket& packet) {
   plate_->update(packet.image, person ? packet.pose->mask : cv::Mat());
   // Outside the actor's region the live frame is the truth; inside it, the plate.
   cv::Mat out = packet.image.clone();
-  if (person) plate_->plate().copyTo(out, plate_->occluded());
+  if (const cv::Rect area = plate_->occluded_area(); person && !area.empty()) {
+    cv::Mat inside = out(area);
+    plate_->plate()(area).copyTo(inside, plate_->occluded()(area));
+  }
   return out;
 }
 
@@ -57,11 +60,13 @@ void RenderStage::process(FramePacket& packet) {
       const CameraBody posed = pose_in_camera(model_, target_, pose, options_.camera_from_body);
       caster_.update(posed.vertices);
       caster_.cast(options_.camera, hits_);
-      packet.target_layer.create(packet.image.size(), CV_8UC4);
-      texturer_.shade(hits_, pose, options_.camera_from_body, packet.target_layer);
+      texturer_.shade_area(hits_, pose, options_.camera_from_body, packet.target_layer);
       packet.target_depth = hits_.depth;
       packet.target_area = hits_.area;
-      composite(packet.target_layer, frame, frame);
+      if (!hits_.area.empty()) {
+        cv::Mat inside = frame(hits_.area);
+        composite(packet.target_layer, inside, inside);
+      }
     } catch (const InputError& e) {
       packet.status = PacketStatus::failed;
       packet.status_message = std::string("render: ") + e.what();

@@ -183,10 +183,20 @@ void ViewTexturer::shade(const HitBuffer& hits, const body::Pose& pose, const Ei
   if ((area & cv::Rect(0, 0, bgra.cols, bgra.rows)) != area)
     throw UsageError(fmt::format("view texturing: the hit area {}x{}+{}+{} is not inside the {}x{} layer", area.width,
                                  area.height, area.x, area.y, bgra.cols, bgra.rows));
+  bgra.create(bgra.size(), CV_8UC4);
+  bgra.setTo(cv::Scalar::all(0));
+  if (area.empty()) return;
+  cv::Mat inside = bgra(area);
+  shade_area(hits, pose, camera_from_motion, inside);
+}
+
+void ViewTexturer::shade_area(const HitBuffer& hits, const body::Pose& pose, const Eigen::Matrix3d& camera_from_motion,
+                              cv::Mat& bgra) const {
+  const cv::Rect area = hits.area;
   if (!area.empty() && (hits.triangle.size() != area.size() || hits.barycentric.size() != area.size() ||
                         hits.coverage.size() != area.size()))
     throw UsageError("view texturing: the hit buffer's arrays are not the size of its area");
-  bgra.create(bgra.size(), CV_8UC4);
+  bgra.create(area.size(), CV_8UC4);
   bgra.setTo(cv::Scalar::all(0));
   if (area.empty()) return;
 
@@ -236,7 +246,7 @@ void ViewTexturer::shade(const HitBuffer& hits, const body::Pose& pose, const Ei
 
   std::vector<float> score(std::max(view_total, 1));
   for (int r = 0; r < area.height; ++r) {
-    cv::Vec4b* out = bgra.ptr<cv::Vec4b>(area.y + r) + area.x;
+    cv::Vec4b* out = bgra.ptr<cv::Vec4b>(r);
     for (int c = 0; c < area.width; ++c) {
       const float coverage = hits.coverage(r, c);
       const int t = hits.triangle(r, c);

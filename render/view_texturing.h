@@ -51,6 +51,11 @@ class ViewTexturer {
   // from several threads at once.
   void shade(const HitBuffer& hits, const body::Pose& pose, const Eigen::Matrix3d& camera_from_motion,
              cv::Mat& bgra) const;
+  // The same over hits.area only: `bgra` is made CV_8UC4 of the area's size (pixel (r, c) is image
+  // pixel area.y + r, area.x + c) and cleared first. A live frame pays for the body's box, not the
+  // whole image.
+  void shade_area(const HitBuffer& hits, const body::Pose& pose, const Eigen::Matrix3d& camera_from_motion,
+                  cv::Mat& bgra) const;
 
   int view_count() const { return static_cast<int>(views_.size()); }
   const PartSummary& summary(int view, BodyPart part) const;

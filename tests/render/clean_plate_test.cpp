@@ -118,9 +118,17 @@ TEST(CleanPlate, AFrameWithNobodyAddsSamplesEverywhere) {
   plate.update(frame, mask);
   EXPECT_LT(cv::countNonZero(plate.seen()), w * h);
   EXPECT_GT(cv::countNonZero(plate.occluded()), 20 * 30);  // dilated
+  // Its area holds every covered pixel: the occluded box grown by the dilation, in the image.
+  const cv::Rect area = plate.occluded_area();
+  const int r = (h * 2 + 50) / 100;
+  EXPECT_EQ(area, (cv::Rect(10 - r, 10 - r, 20 + 2 * r, 30 + 2 * r) & cv::Rect(0, 0, w, h)));
+  cv::Mat outside = plate.occluded().clone();
+  outside(area).setTo(0);
+  EXPECT_EQ(cv::countNonZero(outside), 0);
   plate.update(truth, cv::Mat());
   EXPECT_EQ(cv::countNonZero(plate.seen()), w * h);
   EXPECT_EQ(cv::countNonZero(plate.occluded()), 0);
+  EXPECT_TRUE(plate.occluded_area().empty());
   EXPECT_EQ(cv::norm(plate.plate(), truth, cv::NORM_INF), 0);
 }
 

@@ -234,6 +234,43 @@ TEST(RayCaster, OneThreadAndTwoGiveTheSameBuffer) {
   EXPECT_GT(two.timings().trace_ms, 0);
 }
 
+// A floor-like quad whose near edge is behind the camera: its triangles cross the near plane, so
+// their projections bound nothing and every tile of the area must be traced. A small triangle
+// further up stretches the area (the box of the vertices in front) over where the quad is seen
+// near the camera. Where a pixel's ray meets the quad's plane is known exactly.
+TEST(RayCaster, ATriangleAcrossTheNearPlaneIsTracedWhereverItIsSeen) {
+  // The plane z = 1.25 + 1.75 y over x in [−2, 2], y in [−1, 1]: y = −1 at z = −0.5 (behind).
+  const std::vector<Eigen::Vector3d> vertices = {{-2, -1, -0.5}, {2, -1, -0.5}, {2, 1, 3}, {-2, 1, 3},
+                                                 {-0.01, -0.6, 2}, {0.01, -0.6, 2}, {0, -0.59, 2}};
+  RayCaster caster({{0, 1, 2}, {0, 2, 3}, {4, 5, 6}}, static_cast<int>(vertices.size()), 1);
+  caster.update(vertices);
+  HitBuffer hits;
+  caster.cast(kCamera, hits);
+  ASSERT_FALSE(hits.area.empty());
+  const cv::Point2d marker = projected(vertices[4]);
+  int checked = 0, near_camera = 0, wrong = 0;
+  for (int r = 0; r < hits.area.height; ++r)
+    for (int c = 0; c < hits.area.width; ++c) {
+      const double u = hits.area.x + c + 0.5, v = hits.area.y + r + 0.5;
+      if (std::abs(u - marker.x) < 8 && std::abs(v - marker.y) < 8) continue;
+      const double dx = (u - kCamera.cx) / kCamera.fx, dy = (v - kCamera.cy) / kCamera.fy;
+      const double denominator = 1 - 1.75 * dy;
+      if (denominator <= 0) continue;
+      const double t = 1.25 / denominator, x = t * dx, y = t * dy;
+      const bool inside = t >= kNearPlane && std::abs(x) <= 2 && std::abs(y) <= 1;
+      // Clear of the quad's edges and of the near plane by a margin, one way or the other.
+      if (std::min({std::abs(std::abs(x) - 2), std::abs(std::abs(y) - 1), std::abs(t - kNearPlane)}) < 0.02) continue;
+      ++checked;
+      near_camera += inside && t < 1.25;  // seen where the quad comes toward the camera
+      const bool hit = hits.triangle(r, c) >= 0 && hits.triangle(r, c) < 2 && hits.coverage(r, c) == 1.0f;
+      wrong += hit != inside;
+      if (inside && hit) wrong += std::abs(hits.depth(r, c) - t) > 1e-3 * t;
+    }
+  EXPECT_GT(checked, 10000);
+  EXPECT_GT(near_camera, 5000);
+  EXPECT_EQ(wrong, 0);
+}
+
 TEST(RayCaster, RejectsBadInput) {
   const auto& mesh = model().mesh();
   const int n = static_cast<int>(mesh.vertices.size());
