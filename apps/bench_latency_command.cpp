@@ -107,7 +107,11 @@ nlohmann::json run_json(const BenchRun& run, double fps) {
   nlohmann::json stages = nlohmann::json::array();
   for (size_t i = 0; i < s.stage_names().size(); ++i) {
     const stream::Percentiles p = s.stage(i);
-    stages.push_back({{"name", s.stage_names()[i]}, {"p50_ms", p.p50}, {"p95_ms", p.p95}, {"mean_ms", p.mean}});
+    stages.push_back({{"name", s.stage_names()[i]},
+                      {"p50_ms", p.p50},
+                      {"p95_ms", p.p95},
+                      {"mean_ms", p.mean},
+                      {"cpu_ms_per_frame", s.stage_cpu_ms_per_frame(i)}});
   }
   return {{"lookahead", run.lookahead},
           {"offered", s.frames_in()},
@@ -117,6 +121,8 @@ nlohmann::json run_json(const BenchRun& run, double fps) {
           {"kept_fraction", s.frames_in() > 0 ? static_cast<double>(s.frames_out()) / s.frames_in() : 0.0},
           {"output_fps", s.steady_fps()},
           {"latency_ms", {{"p50", l.p50}, {"p95", l.p95}, {"p99", l.p99}, {"max", l.max}, {"mean", l.mean}}},
+          {"cpu_ms_per_frame", s.cpu_ms_per_frame()},
+          {"peak_rss_mb", s.peak_rss_mb()},
           {"stages", stages},
           {"live", run.live(fps)},
           {"verdict", run.verdict(fps)},
@@ -126,7 +132,7 @@ nlohmann::json run_json(const BenchRun& run, double fps) {
 }
 
 struct Row {
-  std::string lookahead, offered, kept, dropped, kept_percent, fps, p50, p95, p99, max, mean, live;
+  std::string lookahead, offered, kept, dropped, kept_percent, fps, p50, p95, p99, max, mean, cpu, rss, live;
 };
 
 Row row(const BenchRun& run, double fps) {
@@ -145,28 +151,33 @@ Row row(const BenchRun& run, double fps) {
           fmt::format("{:.1f}", l.p99),
           fmt::format("{:.1f}", l.max),
           fmt::format("{:.1f}", l.mean),
+          fmt::format("{:.1f}", s.cpu_ms_per_frame()),
+          fmt::format("{:.0f}", s.peak_rss_mb()),
           run.live(fps) ? "yes" : "no"};
 }
 
 // The runs, then the stage times, as aligned text (markdown = false) or Markdown tables.
 std::string tables(const std::vector<BenchRun>& runs, double fps, bool markdown) {
   const std::vector<std::string> head{"lookahead", "offered", "kept",   "dropped", "kept %", "output fps",
-                                      "p50 ms",    "p95 ms",  "p99 ms", "max ms",  "mean ms", "live"};
+                                      "p50 ms",    "p95 ms",  "p99 ms", "max ms",  "mean ms", "CPU ms/frame",
+                                      "peak RSS MB", "live"};
   std::vector<std::vector<std::string>> cells{head};
   for (const BenchRun& run : runs) {
     const Row r = row(run, fps);
     cells.push_back({r.lookahead, r.offered, r.kept, r.dropped, r.kept_percent, r.fps, r.p50, r.p95, r.p99, r.max,
-                     r.mean, r.live});
+                     r.mean, r.cpu, r.rss, r.live});
   }
   std::vector<std::vector<std::string>> stages{{"stage (ms)"}};
   for (const BenchRun& run : runs)
-    for (const char* what : {"p50", "p95", "mean"}) stages[0].push_back(fmt::format("L={} {}", run.lookahead, what));
+    for (const char* what : {"p50", "p95", "mean", "cpu/frame"})
+      stages[0].push_back(fmt::format("L={} {}", run.lookahead, what));
   if (!runs.empty())
     for (size_t i = 0; i < runs[0].stats.stage_names().size(); ++i) {
       std::vector<std::string> line{runs[0].stats.stage_names()[i]};
       for (const BenchRun& run : runs) {
         const stream::Percentiles p = run.stats.stage(i);
-        for (double v : {p.p50, p.p95, p.mean}) line.push_back(fmt::format("{:.2f}", v));
+        for (double v : {p.p50, p.p95, p.mean, run.stats.stage_cpu_ms_per_frame(i)})
+          line.push_back(fmt::format("{:.2f}", v));
       }
       stages.push_back(line);
     }

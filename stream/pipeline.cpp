@@ -1,5 +1,6 @@
 #include "stream/pipeline.h"
 
+#include <algorithm>
 #include <mutex>
 #include <thread>
 
@@ -7,6 +8,7 @@
 
 #include "core/clock.h"
 #include "stream/packet_queue.h"
+#include "stream/resources.h"
 #include "stream/trace.h"
 
 namespace doppel::stream {
@@ -21,6 +23,10 @@ struct Pipeline::Impl {
   int64_t frames_in = 0;
   std::map<std::string, int64_t> drops;
   int64_t start_ns = 0;
+  // Process CPU before the first read (source thread) and after the latest write (sink thread);
+  // each thread's own CPU, index as the stats' names. Read after the threads have joined.
+  int64_t cpu_first_read = 0, cpu_last_write = 0;
+  std::vector<int64_t> thread_cpu;
 };
 
 Pipeline::Pipeline(std::unique_ptr<io::Source> source, std::vector<std::unique_ptr<Stage>> stages,
@@ -65,6 +71,7 @@ void Pipeline::run_source() {
   const bool drop = options_.drop_when_full || options_.pace;
   const double period_ns = info.fps.valid() ? 1e9 / info.fps.value() : 0.0;
   int64_t index = 0;
+  impl_->cpu_first_read = process_cpu_ns();
   try {
     while (!stop_reading_.load() && (options_.max_frames < 0 || index < options_.max_frames)) {
       auto packet = std::make_unique<FramePacket>();
@@ -108,6 +115,7 @@ void Pipeline::run_source() {
   } catch (const std::exception& e) {
     fail(Error(ExitCode::failure, std::string("source: ") + e.what()), EndReason::error);
   }
+  impl_->thread_cpu.front() = thread_cpu_ns();
   out.push(nullptr, abort_);
 }
 
@@ -139,6 +147,7 @@ void Pipeline::run_stage(size_t i) {
     fail(Error(ExitCode::failure, stage.name() + ": " + e.what()), EndReason::error);
     request_stop(StopMode::abandon);
   }
+  impl_->thread_cpu[i] = thread_cpu_ns();
   out.push(nullptr, abort_);
 }
 
@@ -154,6 +163,7 @@ void Pipeline::run_sink() {
       int64_t end = now_ns();
       packet->timings.push_back({id, start, end});
       stats_->record(*packet, end);
+      impl_->cpu_last_write = process_cpu_ns();
       ++written_;
       if (impl_->trace) impl_->trace->add(*packet);
       packet.reset();
@@ -169,6 +179,7 @@ void Pipeline::run_sink() {
     fail(Error(ExitCode::output, std::string("sink: ") + e.what()), EndReason::error);
     request_stop(StopMode::abandon);
   }
+  impl_->thread_cpu.back() = thread_cpu_ns();
 }
 
 RunResult Pipeline::run() {
@@ -177,6 +188,8 @@ RunResult Pipeline::run() {
   sink_->open(info);
 
   impl_->start_ns = now_ns();
+  impl_->thread_cpu.assign(stages_.size() + 2, 0);
+  reset_peak_rss();
   if (!options_.trace_path.empty()) {
     impl_->trace = std::make_unique<Trace>(stats_->stage_names(), impl_->start_ns);
   }
@@ -186,6 +199,8 @@ RunResult Pipeline::run() {
   threads.emplace_back([this] { run_sink(); });
   for (auto& t : threads) t.join();
   stats_->set_wall_time(impl_->start_ns, now_ns());
+  stats_->set_cpu(std::max<int64_t>(0, impl_->cpu_last_write - impl_->cpu_first_read), impl_->thread_cpu);
+  stats_->set_peak_rss(peak_rss_bytes());
 
   stats_->count_in(impl_->frames_in);
   for (const auto& [reason, count] : impl_->drops) stats_->drop(reason, count);

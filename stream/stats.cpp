@@ -62,6 +62,15 @@ double RunStats::fps() const {
   return wall_ns_ > 0 ? static_cast<double>(frames_out_) * 1e9 / static_cast<double>(wall_ns_) : 0.0;
 }
 
+double RunStats::cpu_ms_per_frame() const {
+  return frames_out_ > 0 ? static_cast<double>(cpu_ns_) / 1e6 / static_cast<double>(frames_out_) : 0.0;
+}
+
+double RunStats::stage_cpu_ms_per_frame(size_t i) const {
+  if (frames_out_ <= 0 || i >= stage_cpu_ns_.size()) return 0.0;
+  return static_cast<double>(stage_cpu_ns_[i]) / 1e6 / static_cast<double>(frames_out_);
+}
+
 double RunStats::steady_fps() const {
   if (written_ns_.size() < 2) return 0.0;
   const int64_t first = written_ns_.front();
@@ -73,9 +82,10 @@ double RunStats::steady_fps() const {
 }
 
 namespace {
-std::string row(const std::string& name, const Percentiles& p) {
-  return fmt::format("  {:<22} {:>8.3f} {:>8.3f} {:>8.3f} {:>8.3f} {:>8.3f}\n", name, p.p50, p.p95,
-                     p.p99, p.max, p.mean);
+// `cpu` < 0: no CPU column (latency, hops).
+std::string row(const std::string& name, const Percentiles& p, double cpu = -1) {
+  return fmt::format("  {:<22} {:>8.3f} {:>8.3f} {:>8.3f} {:>8.3f} {:>8.3f} {:>8}\n", name, p.p50, p.p95,
+                     p.p99, p.max, p.mean, cpu < 0 ? "" : fmt::format("{:.3f}", cpu));
 }
 nlohmann::json to_json(const Percentiles& p) {
   return {{"p50_ms", p.p50}, {"p95_ms", p.p95}, {"p99_ms", p.p99},
@@ -91,10 +101,11 @@ std::string RunStats::summary() const {
       dropped(), drops.empty() ? "" : " (" + drops.substr(2) + ")",
       frames_failed_ ? fmt::format(", {} failed", frames_failed_) : "",
       static_cast<double>(wall_ns_) / 1e9, fps());
-  s += fmt::format("  {:<22} {:>8} {:>8} {:>8} {:>8} {:>8}\n", "time (ms)", "p50", "p95", "p99",
-                   "max", "mean");
+  s += fmt::format("cpu: {:.1f} ms per frame (all threads), peak RSS {:.0f} MB\n", cpu_ms_per_frame(), peak_rss_mb());
+  s += fmt::format("  {:<22} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}\n", "time (ms)", "p50", "p95", "p99",
+                   "max", "mean", "cpu");
   s += row("end-to-end latency", latency());
-  for (size_t i = 0; i < stages_.size(); ++i) s += row("stage " + names_[i], stage(i));
+  for (size_t i = 0; i < stages_.size(); ++i) s += row("stage " + names_[i], stage(i), stage_cpu_ms_per_frame(i));
   for (size_t i = 0; i < hops_.size(); ++i) {
     s += row("hop " + names_[i] + "→" + names_[i + 1], hop(i));
   }
@@ -112,10 +123,13 @@ nlohmann::json RunStats::to_json() const {
   j["fps"] = fps();
   j["steady_fps"] = steady_fps();
   j["latency"] = stream::to_json(latency());
+  j["cpu_ms_per_frame"] = cpu_ms_per_frame();
+  j["peak_rss_mb"] = peak_rss_mb();
   j["stages"] = nlohmann::json::array();
   for (size_t i = 0; i < stages_.size(); ++i) {
     auto s = stream::to_json(stage(i));
     s["name"] = names_[i];
+    s["cpu_ms_per_frame"] = stage_cpu_ms_per_frame(i);
     j["stages"].push_back(s);
   }
   j["hops"] = nlohmann::json::array();

@@ -40,6 +40,14 @@ class RunStats {
   void drop(const std::string& reason, int64_t n = 1);
 
   void set_wall_time(int64_t start_ns, int64_t end_ns) { wall_ns_ = end_ns - start_ns; }
+  // The process's CPU time from the first frame read to the last written, each stage thread's own
+  // CPU time (source, stages, sink; the work of thread pools a stage hands work to is not in it),
+  // and the run's peak resident memory.
+  void set_cpu(int64_t process_ns, std::vector<int64_t> stage_ns) {
+    cpu_ns_ = process_ns;
+    stage_cpu_ns_ = std::move(stage_ns);
+  }
+  void set_peak_rss(int64_t bytes) { peak_rss_ = bytes; }
 
   int64_t frames_in() const { return frames_in_; }
   int64_t frames_out() const { return frames_out_; }
@@ -57,6 +65,10 @@ class RunStats {
   Percentiles stage(size_t i) const { return stages_.at(i).summary(); }
   Percentiles hop(size_t i) const { return hops_.at(i).summary(); }
   const std::vector<std::string>& stage_names() const { return names_; }
+  // CPU milliseconds per frame written: the whole process's, and stage i's own thread's.
+  double cpu_ms_per_frame() const;
+  double stage_cpu_ms_per_frame(size_t i) const;
+  double peak_rss_mb() const { return static_cast<double>(peak_rss_) / (1 << 20); }
 
   // The human summary printed on stderr at the end of a run.
   std::string summary() const;
@@ -65,6 +77,8 @@ class RunStats {
  private:
   std::vector<std::string> names_;
   int64_t frames_in_ = 0, frames_out_ = 0, frames_failed_ = 0, wall_ns_ = 0;
+  int64_t cpu_ns_ = 0, peak_rss_ = 0;
+  std::vector<int64_t> stage_cpu_ns_;
   std::vector<int64_t> written_ns_;  // steady clock, in output order
   int64_t last_capture_ns_ = 0;      // of the last frame written
   std::map<std::string, int64_t> drops_;

@@ -48,11 +48,18 @@ TEST_F(BenchLatencyCli, ReportsEveryLookaheadsRun) {
     EXPECT_LE(l["p50"].get<double>(), l["p95"].get<double>());
     EXPECT_LE(l["p95"].get<double>(), l["p99"].get<double>());
     EXPECT_LE(l["p99"].get<double>(), l["max"].get<double>());
+    // The whole process's CPU per frame holds every stage thread's own, and the models are in memory.
+    double stage_cpu = 0;
     std::vector<std::string> names;
     for (const auto& s : run["stages"]) {
       names.push_back(s["name"]);
       EXPECT_LE(s["p50_ms"].get<double>(), s["p95_ms"].get<double>());
+      EXPECT_GE(s["cpu_ms_per_frame"].get<double>(), 0);
+      stage_cpu += s["cpu_ms_per_frame"].get<double>();
     }
+    EXPECT_GT(stage_cpu, 0);
+    EXPECT_GE(run["cpu_ms_per_frame"].get<double>(), 0.5 * stage_cpu);
+    EXPECT_GT(run["peak_rss_mb"].get<double>(), 50);
     EXPECT_THAT(names, ::testing::IsSupersetOf({"detect", "fit", "retarget", "render"}));
     // The verdict follows the documented rule.
     const bool live = run["dropped"] == 0 && run["output_fps"].get<double>() >= 0.98 * 10;

@@ -10,7 +10,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "core/clock.h"
 #include "fakes.h"
+#include "stream/resources.h"
 #include "testing.h"
 
 namespace doppel::stream {
@@ -269,6 +271,49 @@ std::string mode_name(const ::testing::TestParamInfo<SourceMode>& info) {
 
 INSTANTIATE_TEST_SUITE_P(Pipeline, StageErrorInEveryMode,
                          ::testing::Values(SourceMode::blocking, SourceMode::drop, SourceMode::pace), mode_name);
+
+// CPU and memory accounting against work of known size: a stage that spins until its own thread
+// has used 2 ms of CPU per frame, and one that touches 64 MB once.
+class BusyStage : public MapStage {
+ public:
+  std::string name() const override { return "busy"; }
+  void process(FramePacket&) override {
+    const int64_t until = thread_cpu_ns() + 2'000'000;
+    while (thread_cpu_ns() < until) {
+    }
+  }
+};
+
+class HogStage : public MapStage {
+ public:
+  std::string name() const override { return "hog"; }
+  void process(FramePacket& p) override {
+    if (p.index != 3) return;
+    std::vector<char> block(64 << 20, 1);  // every page written
+    touched += block[block.size() / 2];
+  }
+  int touched = 0;
+};
+
+TEST(Pipeline, CountsCpuPerFrameAndPeakMemory) {
+  std::vector<std::unique_ptr<Stage>> stages;
+  stages.push_back(std::make_unique<BusyStage>());
+  stages.push_back(std::make_unique<HogStage>());
+  const double before_mb = static_cast<double>(peak_rss_bytes()) / (1 << 20);
+  Pipeline p(std::make_unique<NumberedSource>(20), std::move(stages), std::make_unique<CollectSink>(), {});
+  ASSERT_FALSE(p.run().error);
+  const RunStats& s = p.stats();
+  ASSERT_EQ(s.stage_names().at(1), "busy");
+  // At least the spin; the stage thread's queue handling adds little to it.
+  EXPECT_GE(s.stage_cpu_ms_per_frame(1), 2.0);
+  EXPECT_LT(s.stage_cpu_ms_per_frame(1), 3.0);
+  EXPECT_GE(s.cpu_ms_per_frame(), s.stage_cpu_ms_per_frame(1) * 19 / 20);  // the first read starts the count
+  // The 64 MB block was resident at once, whatever the process held before.
+  EXPECT_GE(s.peak_rss_mb(), 64);
+  EXPECT_GT(before_mb, 0);
+  EXPECT_THAT(s.summary(), HasSubstr("ms per frame (all threads), peak RSS"));
+  EXPECT_DOUBLE_EQ(s.to_json()["stages"][1]["cpu_ms_per_frame"].get<double>(), s.stage_cpu_ms_per_frame(1));
+}
 
 class SlowStage : public MapStage {
  public:

@@ -1,0 +1,14 @@
+// The process's peak resident memory, per run: Linux keeps a high-water mark (VmHWM) that a run
+// can reset at its start (/proc/self/clear_refs, "5").
+#pragma once
+
+#include <cstdint>
+
+namespace doppel::stream {
+
+// Resets the high-water mark to the current resident size; false where the kernel refuses.
+bool reset_peak_rss();
+// The high-water mark in bytes (since the last reset, else since the process started); 0 if unknown.
+int64_t peak_rss_bytes();
+
+}  // namespace doppel::stream
