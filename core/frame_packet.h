@@ -36,9 +36,8 @@ struct FramePacket {
   std::optional<PoseLandmarks> pose;  // set by Detect; present = false when no one is in view
   std::optional<BodyFit> fit;         // set by Fit
   std::optional<TargetBody> target;   // set by Retarget
-  // Set by Render where the target was drawn, both over `target_area` (the image pixels the body's
-  // box covers): its BGRA layer (alpha = coverage) and its camera-frame depth in metres (+inf where
-  // the target is not).
+  // Set by Render where the target was drawn, both over `target_area` (the body's box): its BGRA
+  // layer (alpha = coverage) and its camera-frame depth in metres (+inf where the target is not).
   cv::Mat target_layer;
   cv::Mat target_depth;
   cv::Rect target_area;
