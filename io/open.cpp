@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "io/byte_stream.h"
 #include "io/image_sequence.h"
+#include "io/image_sink.h"
 #include "io/input_checks.h"
 #include "io/simple_sinks.h"
 #include "io/v4l2_sink.h"
@@ -79,6 +80,7 @@ SinkKind sink_kind(const std::string& spec) {
   if (spec.back() == '/' || fs::is_directory(spec, ec) || is_sequence_pattern(spec)) {
     return SinkKind::png_sequence;
   }
+  if (has_image_extension(spec)) return SinkKind::image;
   return SinkKind::video_file;
 }
 
@@ -108,6 +110,8 @@ std::unique_ptr<Sink> make_sink(const std::string& spec, const Config& config) {
     }
     case SinkKind::png_sequence:
       return std::make_unique<PngSequenceSink>(spec);
+    case SinkKind::image:
+      return std::make_unique<ImageSink>(spec);
     case SinkKind::video_file:
       return std::make_unique<VideoFileSink>(spec, config.get_string("output.fourcc"));
   }
@@ -130,7 +134,12 @@ std::string sink_spec_help() {
          "  y4m:PATH, *.y4m    y4m file\n"
          "  raw:-, raw:PATH    packed bgr24, no header (--print-ffmpeg shows the ffmpeg command)\n"
          "  /dev/videoN        V4L2 output, e.g. a v4l2loopback virtual camera\n"
-         "  DIR/, %05d.png     PNG sequence (a folder gets 000000.png, 000001.png, …)\n"
+         "  DIR/, %05d.png     image sequence (a folder gets 000000.png, 000001.png, …; the pattern's\n"
+         "                     extension chooses the format)\n"
+         "  FILE.png|jpg|bmp|tiff|webp  one image: the frame of a one-frame input (a photo, --frames 1);\n"
+         "                     refused before the first frame if the input holds more; from a pipe of\n"
+         "                     unknown length, the run ends with exit 2 at the second frame; from a live\n"
+         "                     camera, the latest frame (the file replaced whole each frame)\n"
          "  null               discard (benchmarks)\n"
          "  FILE               video file through OpenCV/FFmpeg (H.264 for .mp4, MJPG for .avi;\n"
          "                     output.fourcc)\n";

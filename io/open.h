@@ -11,7 +11,7 @@
 
 namespace doppel::io {
 
-enum class SinkKind { y4m, raw, video_file, png_sequence, v4l2, null };
+enum class SinkKind { y4m, raw, video_file, png_sequence, image, v4l2, null };
 
 // `cancel`, when given, lets a blocking read on a pipe give up once it is set.
 // Throws InputError/DeviceError/UsageError naming the input.

@@ -184,6 +184,10 @@ void Pipeline::run_sink() {
 
 RunResult Pipeline::run() {
   VideoInfo info = source_->info();
+  // The stages and the sink see how many frames this run carries, not how many the input holds.
+  if (options_.max_frames >= 0 && (info.frame_count < 0 || info.frame_count > options_.max_frames)) {
+    info.frame_count = options_.max_frames;
+  }
   for (auto& stage : stages_) info = stage->open(info);
   sink_->open(info);
 

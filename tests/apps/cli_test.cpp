@@ -128,6 +128,28 @@ TEST(Cli, PngSequenceOutAndImageSequenceInRoundTrip) {
   EXPECT_EQ(j["width"], 768);
 }
 
+// An image path as the output: a photo passes through into it unchanged, one frame of a clip is
+// written when asked for, and the whole clip is refused before anything is written.
+TEST(Cli, AnImageOutputHoldsAOneFrameRunAndRefusesALongerInput) {
+  TempDir dir;
+  const std::string photo = shared("data/real/apose/iper_001_11_1_0000.jpg").string();
+  const fs::path still = dir / "still.png", first = dir / "first.bmp", refused = dir / "refused.jpg";
+  auto r = sh("$DOPPEL run -q -i " + quote(photo) + " -o " + quote(still.string()) + stream_only, dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(cv::norm(cv::imread(still.string()), cv::imread(photo), cv::NORM_INF), 0);
+
+  r = sh("$DOPPEL run -q -i " + vtest() + " --frames 1 -o " + quote(first.string()) + stream_only +
+             " && $DOPPEL run -q -i " + vtest() + " --frames 1 -o " + quote((dir / "seq").string() + "/") + stream_only,
+         dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(cv::norm(cv::imread(first.string()), cv::imread((dir / "seq" / "000000.png").string()), cv::NORM_INF), 0);
+
+  r = sh("$DOPPEL run -q -i " + vtest() + " -o " + quote(refused.string()) + stream_only, dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr(refused.string() + ": an image holds one frame and the input has 795"));
+  EXPECT_FALSE(fs::exists(refused));
+}
+
 TEST(Conservation, RawOutputPrintsTheMatchingFfmpegCommand) {
   TempDir dir;
   auto r = sh("$DOPPEL run -q -i " + vtest() + " -o raw:- --print-ffmpeg" + stream_only + " | wc -c", dir);
