@@ -26,12 +26,14 @@ void PoseOverlay::process(FramePacket& packet) {
   if (!packet.pose || !packet.pose->present) return;
   const PoseLandmarks& pose = *packet.pose;
   cv::Mat& image = packet.image;
-  // The mask is zero outside the landmark model's region: blend only where it is not, which on
-  // a full-HD frame is a fraction of the pixels.
-  const cv::Rect region = pose.mask.size() == image.size() ? cv::boundingRect(pose.mask > 0.01f) : cv::Rect();
-  if (!region.empty()) {
+  // The mask covers the landmark model's region only: blend there, which on a full-HD frame is a
+  // fraction of the pixels.
+  const cv::Rect region = pose.mask_area;
+  if (!pose.mask.empty()) {
     // Tint the person: at most half the pixel's colour goes to the mask colour.
-    cv::Mat tint_weight = pose.mask(region) * 0.5, keep_weight = 1.0 - tint_weight;
+    cv::Mat tint_weight;
+    pose.mask.convertTo(tint_weight, CV_32F, 0.5 / 255);
+    cv::Mat keep_weight = 1.0 - tint_weight;
     cv::Mat tint(region.size(), image.type(), cv::Scalar(255, 0, 255));
     cv::Mat blended;
     cv::blendLinear(image(region), tint, keep_weight, tint_weight, blended);

@@ -43,7 +43,7 @@ TargetModel build_target_model(const body::BodyModel& model, const Config& confi
 
   std::vector<solver::TargetViewInput> inputs;
   for (const TargetFrame& f : frames)
-    inputs.push_back({camera.make(f.image.cols, f.image.rows), f.landmarks, f.landmarks.mask, f.source});
+    inputs.push_back({camera.make(f.image.cols, f.image.rows), f.landmarks, f.landmarks.full_mask(f.image.size()), f.source});
   solver::TargetFitOptions fit_options;
   fit_options.deform = options.deform;
   fit_options.stature = options.stature;
@@ -61,7 +61,7 @@ TargetModel build_target_model(const body::BodyModel& model, const Config& confi
     TargetView view;
     view.source = frames[i].source;
     view.image = frames[i].image;
-    cv::compare(frames[i].landmarks.mask, 0.5, view.mask, cv::CMP_GT);
+    cv::compare(inputs[i].mask, 127, view.mask, cv::CMP_GT);
     view.camera = inputs[i].camera;
     view.pose = fit.poses[i];
     view.yaw_degrees = pose_yaw_degrees(fit.poses[i]);

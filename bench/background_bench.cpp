@@ -22,12 +22,20 @@ cv::Mat scene(int w, int h) {
   return m;
 }
 
-// A standing person: an ellipse a quarter of the frame wide and 80 % of it tall, centred at x.
-cv::Mat person(cv::Size size, int x) {
-  cv::Mat mask = cv::Mat::zeros(size, CV_32F);
-  cv::ellipse(mask, {x, size.height / 2}, {size.width / 8, size.height * 2 / 5}, 0, 0, 360, cv::Scalar(1.0),
-              cv::FILLED);
-  return mask;
+// A standing person: an ellipse a quarter of the frame wide and 80 % of it tall, centred at x; its
+// 8-bit mask over a box a little larger (as the Detect stage hands it on).
+struct Person {
+  cv::Mat mask;
+  cv::Rect area;
+};
+Person person(cv::Size size, int x) {
+  cv::Mat mask = cv::Mat::zeros(size, CV_8UC1);
+  const cv::Size axes(size.width / 8, size.height * 2 / 5);
+  cv::ellipse(mask, {x, size.height / 2}, axes, 0, 0, 360, cv::Scalar(255), cv::FILLED);
+  const cv::Rect area = cv::Rect(x - axes.width * 6 / 5, size.height / 2 - axes.height * 6 / 5, axes.width * 12 / 5,
+                                 axes.height * 12 / 5) &
+                        cv::Rect({}, size);
+  return {mask(area).clone(), area};
 }
 
 void update_loop(benchmark::State& state, int step) {
@@ -38,12 +46,15 @@ void update_loop(benchmark::State& state, int step) {
   const auto x_of = [&](int i) {
     return step ? w / 4 + i * step : w / 2 + static_cast<int>(w / 20 * std::sin(i * 0.2));
   };
-  for (; f < 40; ++f) plate.update(frame, person(frame.size(), x_of(f)));  // past the cold start
+  for (; f < 40; ++f) {  // past the cold start
+    const Person p = person(frame.size(), x_of(f));
+    plate.update(frame, p.mask, p.area);
+  }
   for (auto _ : state) {
     state.PauseTiming();
-    const cv::Mat mask = person(frame.size(), x_of(f++));
+    const Person p = person(frame.size(), x_of(f++));
     state.ResumeTiming();
-    plate.update(frame, mask);
+    plate.update(frame, p.mask, p.area);
   }
   state.counters["never_seen_px"] = cv::countNonZero(plate.seen() == 0);
 }
@@ -56,8 +67,9 @@ BENCHMARK(BM_CleanPlateWalking)->Args({640, 480})->Args({1280, 720})->Args({1920
 
 void BM_ExemplarPersonHole720p(benchmark::State& state) {
   const cv::Mat frame = scene(1280, 720);
-  cv::Mat hole;
-  person(frame.size(), 640).convertTo(hole, CV_8U, 255);
+  const Person p = person(frame.size(), 640);
+  cv::Mat hole = cv::Mat::zeros(frame.size(), CV_8UC1);
+  p.mask.copyTo(hole(p.area));
   for (auto _ : state) benchmark::DoNotOptimize(exemplar_inpaint(frame, hole, 9));
   state.counters["hole_px"] = cv::countNonZero(hole);
 }

@@ -62,7 +62,10 @@ body::Pose walking(const Camera& camera, double fraction, double phase) {
 struct Stream {
   Camera camera;
   cv::Mat background;
-  std::vector<cv::Mat> masks;  // CV_32F, the source actor swaying in place
+  // The source actor swaying in place: 8-bit masks over a box a little larger than the actor, as
+  // the Detect stage hands them on.
+  std::vector<cv::Mat> masks;
+  std::vector<cv::Rect> areas;
   std::vector<body::Pose> poses;
 
   explicit Stream(cv::Size size) : camera(Camera::from_fov(size.width, size.height, 60)) {
@@ -72,11 +75,15 @@ struct Stream {
     for (int y = 0; y < size.height; ++y) background.row(y) += cv::Scalar(0, 80.0 * y / size.height, 60.0 * y / size.height);
     for (int i = 0; i < kCycle; ++i) {
       const double phase = 2 * M_PI * i / kCycle;
-      cv::Mat mask = cv::Mat::zeros(size, CV_32F);
+      cv::Mat mask = cv::Mat::zeros(size, CV_8UC1);
       const int x = size.width / 2 + static_cast<int>(size.width / 20 * std::sin(phase));
-      cv::ellipse(mask, {x, size.height / 2}, {size.width / 8, size.height * 7 / 20}, 0, 0, 360, cv::Scalar(1.0),
-                  cv::FILLED);
-      masks.push_back(mask);
+      const cv::Size axes(size.width / 8, size.height * 7 / 20);
+      cv::ellipse(mask, {x, size.height / 2}, axes, 0, 0, 360, cv::Scalar(255), cv::FILLED);
+      const cv::Rect area = cv::Rect(x - axes.width * 6 / 5, size.height / 2 - axes.height * 6 / 5,
+                                     axes.width * 12 / 5, axes.height * 12 / 5) &
+                            cv::Rect({}, size);
+      masks.push_back(mask(area).clone());
+      areas.push_back(area);
       poses.push_back(walking(camera, 0.6, phase));
     }
   }
@@ -108,6 +115,7 @@ void BM_RenderStage(benchmark::State& state) {
     packet.index = index++;
     packet.image = stream.background;  // process() replaces the header, never writes into it
     packet.pose->mask = stream.masks[i];
+    packet.pose->mask_area = stream.areas[i];
     packet.target->pose = stream.poses[i];
     stage.process(packet);
   };
@@ -135,11 +143,12 @@ void BM_RenderParts(benchmark::State& state) {
   };
   double background = 0, skinning = 0, refit = 0, trace = 0, shade = 0, compositing = 0, pixels = 0;
   int64_t index = 0;
-  for (; index < kWarmUp; ++index) plate.update(stream.background, stream.masks[index % kCycle]);
+  for (; index < kWarmUp; ++index)
+    plate.update(stream.background, stream.masks[index % kCycle], stream.areas[index % kCycle]);
   for (auto _ : state) {
     const int i = static_cast<int>(index++ % kCycle);
     const auto t0 = Clock::now();
-    plate.update(stream.background, stream.masks[i]);
+    plate.update(stream.background, stream.masks[i], stream.areas[i]);
     cv::Mat frame = stream.background.clone();
     if (const cv::Rect area = plate.occluded_area(); !area.empty()) {
       cv::Mat inside = frame(area);

@@ -22,7 +22,17 @@ struct PoseLandmarks {
   std::array<PoseLandmark, pose_landmark_count> landmarks{};
   // Metres, origin at the hip centre, camera axes (x right, y down, z away from the camera).
   std::array<cv::Point3f, pose_landmark_count> world{};
-  cv::Mat mask;  // CV_32F person probability in [0, 1], image size (zero when absent)
+  // The person's probability (CV_8U, 255 = certain) over `mask_area`, the part of the image the
+  // landmark model saw; zero everywhere else. Empty when no one is in view.
+  cv::Mat mask;
+  cv::Rect mask_area;
+
+  // The mask over a whole image of this size: zero outside `mask_area`.
+  cv::Mat full_mask(cv::Size image) const {
+    cv::Mat full = cv::Mat::zeros(image, CV_8UC1);
+    if (!mask.empty()) mask.copyTo(full(mask_area));
+    return full;
+  }
 };
 
 }  // namespace doppel

@@ -104,19 +104,16 @@ LandmarkOutput PoseLandmarker::run(const cv::Mat& bgr, const RotatedRoi& roi) {
 
   // A read-only view of the model's output (cv::Mat has no const-data constructor).
   const cv::Mat logits(input_size, input_size, CV_32F, const_cast<float*>(out[2].data.data()));
-  cv::Mat probability;
-  cv::exp(-logits, probability);
-  probability = 1.0 / (1.0 + probability);
-  // Only the region's bounding box can be non-zero: warping just that part of a full-HD frame
-  // saves most of the time a full-frame warp takes.
-  pose.mask = cv::Mat::zeros(bgr.size(), CV_32F);
-  const cv::Rect bounds = roi_bounds(roi) & cv::Rect({}, bgr.size());
-  if (!bounds.empty()) {
-    cv::Matx23f to_bounds = to_image;
-    to_bounds(0, 2) -= float(bounds.x);
-    to_bounds(1, 2) -= float(bounds.y);
-    cv::Mat part = pose.mask(bounds);
-    cv::warpAffine(probability, part, to_bounds, bounds.size(), cv::INTER_LINEAR,
+  cv::exp(-logits, probability_);
+  probability_ = 1.0 / (1.0 + probability_);
+  probability_.convertTo(probability8_, CV_8U, 255.0);
+  // Only the region's bounding box can be non-zero: the mask covers just that part of the frame.
+  pose.mask_area = roi_bounds(roi) & cv::Rect({}, bgr.size());
+  if (!pose.mask_area.empty()) {
+    cv::Matx23f to_area = to_image;
+    to_area(0, 2) -= float(pose.mask_area.x);
+    to_area(1, 2) -= float(pose.mask_area.y);
+    cv::warpAffine(probability8_, pose.mask, to_area, pose.mask_area.size(), cv::INTER_LINEAR,
                    cv::BORDER_CONSTANT, cv::Scalar());
   }
   return result;

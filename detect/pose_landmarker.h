@@ -29,7 +29,7 @@ class PoseLandmarker {
 
  private:
   std::unique_ptr<InferenceModel> model_;
-  cv::Mat crop_, rgb_, float_;
+  cv::Mat crop_, rgb_, float_, probability_, probability8_;
   std::vector<float> landmarks_;  // the model's 39 × 5 values, refined
 };
 

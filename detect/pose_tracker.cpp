@@ -43,11 +43,7 @@ PoseResult PoseTracker::process(const cv::Mat& bgr) {
   }
   // Lost (or never found): look for the person in this same frame rather than the next.
   std::vector<Detection> found = detector_.detect(bgr);
-  if (found.empty()) {
-    PoseResult none;
-    none.mask = cv::Mat::zeros(bgr.size(), CV_32F);
-    return none;
-  }
+  if (found.empty()) return {};
   const size_t chosen = choose_person(found, options_.person, bgr.size(), last_roi_);
   return landmarks(bgr, detection_roi(found[chosen]));
 }

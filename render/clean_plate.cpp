@@ -15,7 +15,8 @@ namespace {
 
 constexpr int kBandRows = 16;
 
-std::string size_of(const cv::Mat& m) { return std::to_string(m.cols) + "×" + std::to_string(m.rows); }
+std::string size_of(cv::Size s) { return std::to_string(s.width) + "×" + std::to_string(s.height); }
+std::string size_of(const cv::Mat& m) { return size_of(m.size()); }
 
 // Batcher's odd–even merge sort on n wires (ascending: the min goes to the lower wire), pruned
 // to the exchanges the middle wire depends on; `need` says which outputs of each are used.
@@ -54,17 +55,21 @@ CleanPlate::CleanPlate(CleanPlateOptions options) : options_(options) {
   median_network(options_.history, network_, need_);
 }
 
-void CleanPlate::update(const cv::Mat& frame_bgr, const cv::Mat& person_mask) {
+void CleanPlate::update(const cv::Mat& frame_bgr, const cv::Mat& person_mask, cv::Rect mask_area) {
   if (frame_bgr.empty() || frame_bgr.type() != CV_8UC3)
     throw UsageError("clean plate: frame " + std::to_string(frames_) + " must be 8-bit BGR, not " +
                      (frame_bgr.empty() ? std::string("empty") : cv::typeToString(frame_bgr.type())));
   if (!plate_.empty() && frame_bgr.size() != plate_.size())
     throw UsageError("clean plate: frame " + std::to_string(frames_) + " is " + size_of(frame_bgr) +
                      ", the stream's frames are " + size_of(plate_));
-  if (!person_mask.empty() && (person_mask.type() != CV_32FC1 || person_mask.size() != frame_bgr.size()))
-    throw UsageError("clean plate: person mask of frame " + std::to_string(frames_) +
-                     " must be CV_32F " + size_of(frame_bgr) + ", not " + cv::typeToString(person_mask.type()) +
-                     " " + size_of(person_mask));
+  const cv::Rect frame_area({}, frame_bgr.size());
+  if (mask_area.empty()) mask_area = frame_area;
+  if (!person_mask.empty() && (person_mask.type() != CV_8UC1 || person_mask.size() != mask_area.size() ||
+                               (mask_area & frame_area) != mask_area))
+    throw UsageError("clean plate: person mask of frame " + std::to_string(frames_) + " must be CV_8U " +
+                     size_of(mask_area.size()) + " inside the frame's " + size_of(frame_bgr) + ", not " +
+                     cv::typeToString(person_mask.type()) + " " + size_of(person_mask) + " at " +
+                     std::to_string(mask_area.x) + "," + std::to_string(mask_area.y));
 
   if (plate_.empty()) {
     const int h = options_.history;
@@ -78,7 +83,7 @@ void CleanPlate::update(const cv::Mat& frame_bgr, const cv::Mat& person_mask) {
     wires_.assign(h, cv::Mat());
     buffers_.assign(h, cv::Mat());
   }
-  occlusion(person_mask);
+  occlusion(person_mask, mask_area);
 
   const int rows = frame_bgr.rows;
   const int band_count = (rows + kBandRows - 1) / kBandRows;
@@ -98,23 +103,31 @@ void CleanPlate::update(const cv::Mat& frame_bgr, const cv::Mat& person_mask) {
   ++frames_;
 }
 
-void CleanPlate::occlusion(const cv::Mat& person_mask) {
+void CleanPlate::occlusion(const cv::Mat& person_mask, cv::Rect mask_area) {
   // Zero outside the last area already: only that needs clearing.
   if (occluded_.empty()) occluded_ = cv::Mat::zeros(seen_.size(), CV_8UC1);
+  if (person_.empty()) person_ = cv::Mat::zeros(seen_.size(), CV_8UC1);
   occluded_(occluded_area_).setTo(0);
   occluded_area_ = {};
   if (person_mask.empty()) return;
-  cv::Mat& person = person_;
-  cv::compare(person_mask, options_.threshold, person, cv::CMP_GT);
-  const cv::Rect box = cv::boundingRect(person);
-  if (box.empty()) return;
+  // The threshold as a byte: probability p is stored as p·255 rounded.
+  const double threshold = options_.threshold * 255.0 - 0.5;
+  cv::Mat person = person_(mask_area);
+  cv::compare(person_mask, threshold, person, cv::CMP_GT);
+  const cv::Rect box = cv::boundingRect(person) + mask_area.tl();
+  if (box.empty()) {
+    person.setTo(0);
+    return;
+  }
   const int r = options_.dilate_px >= 0 ? options_.dilate_px : (seen_.rows * 2 + 50) / 100;
   // A square structuring element: separable, so its cost does not grow with r², and for a
-  // margin around a person its corners do no harm.
+  // margin around a person its corners do no harm. It reads the frame-sized scratch `person_`,
+  // zero outside the mask's area, so the margin may reach beyond that area.
   const cv::Rect grown = (box + cv::Point(-r, -r) + cv::Size(2 * r, 2 * r)) & cv::Rect({}, seen_.size());
-  cv::dilate(person(grown), occluded_(grown), cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1}),
+  cv::dilate(person_(grown), occluded_(grown), cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1}),
              {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
   occluded_area_ = grown;
+  person.setTo(0);  // the scratch is zero again outside any area
 }
 
 // Each pixel's samples go round its ring of `history` slots. Before a ring is full its unused

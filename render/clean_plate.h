@@ -43,10 +43,11 @@ class CleanPlate {
  public:
   explicit CleanPlate(CleanPlateOptions options = {});
 
-  // Takes the samples of one frame: `frame_bgr` 8-bit BGR, `person_mask` CV_32F probability in
-  // [0, 1] of the frame's size, or empty when nobody was detected. The first frame fixes the size;
-  // a frame or mask of another size or type is a UsageError.
-  void update(const cv::Mat& frame_bgr, const cv::Mat& person_mask);
+  // Takes the samples of one frame: `frame_bgr` 8-bit BGR; `person_mask` the person's probability
+  // (CV_8U, 255 = certain) over `mask_area` of the frame (the whole frame if that is empty), zero
+  // elsewhere; or empty when nobody was detected. The first frame fixes the size; a frame or mask
+  // of another size or type, or an area outside the frame, is a UsageError.
+  void update(const cv::Mat& frame_bgr, const cv::Mat& person_mask, cv::Rect mask_area = {});
 
   // The current plate, BGR 8-bit: the per-channel median of each pixel's samples (of an even
   // number of samples, one of the two middle values), the fill where it has none. Empty before the
@@ -62,7 +63,7 @@ class CleanPlate {
   int frames() const { return frames_; }
 
  private:
-  void occlusion(const cv::Mat& person_mask);
+  void occlusion(const cv::Mat& person_mask, cv::Rect mask_area);
   bool sample_band(const cv::Mat& frame, int y0, int y1);
   void median_band(int y0, int y1);
   void refill();

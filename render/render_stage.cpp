@@ -40,7 +40,7 @@ cv::Mat RenderStage::background(const FramePacket& packet) {
     case BackgroundMode::inpainted: break;
   }
   const bool person = packet.pose && packet.pose->present && !packet.pose->mask.empty();
-  plate_->update(packet.image, person ? packet.pose->mask : cv::Mat());
+  plate_->update(packet.image, person ? packet.pose->mask : cv::Mat(), person ? packet.pose->mask_area : cv::Rect());
   // Outside the actor's region the live frame is the truth; inside it, the plate.
   cv::Mat out = packet.image.clone();
   if (const cv::Rect area = plate_->occluded_area(); person && !area.empty()) {

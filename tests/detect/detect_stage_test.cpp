@@ -35,8 +35,9 @@ TEST(DetectStage, FillsThePacketWithThePersonInAPhoto) {
   ASSERT_TRUE(p.pose.has_value());
   EXPECT_TRUE(p.pose->present);
   EXPECT_GT(p.pose->presence, 0.9f);
-  ASSERT_EQ(p.pose->mask.size(), bgr.size());
-  EXPECT_EQ(p.pose->mask.type(), CV_32F);
+  ASSERT_EQ(p.pose->mask.size(), p.pose->mask_area.size());
+  EXPECT_EQ(p.pose->mask.type(), CV_8UC1);
+  EXPECT_GT(cv::countNonZero(p.pose->mask > 128), p.pose->mask_area.area() / 10);
   // The nose above the hips, inside the image.
   const PoseLandmark& nose = p.pose->landmarks[0];
   EXPECT_GT(nose.x, 0);
@@ -55,8 +56,7 @@ TEST(DetectStage, ABlankFrameIsNotPresentAndNotAFailure) {
   EXPECT_TRUE(p.status_message.empty());
   ASSERT_TRUE(p.pose.has_value());
   EXPECT_FALSE(p.pose->present);
-  ASSERT_EQ(p.pose->mask.size(), blank.size());
-  EXPECT_EQ(cv::countNonZero(p.pose->mask > 0.5), 0);
+  EXPECT_TRUE(p.pose->mask.empty());
 }
 
 TEST(DetectStage, SmoothingIsConfigured) {

@@ -60,14 +60,20 @@ void expect_one_plausible_person(const cv::Mat& bgr, const PoseResult& r) {
   EXPECT_NEAR(hip.y, 0, 0.05);
   EXPECT_LT(r.world[nose].y, -0.4f);
   EXPECT_GT(r.world[nose].y, -0.9f);
-  // Mask: image-sized probabilities, high on the torso.
-  ASSERT_EQ(r.mask.size(), bgr.size());
-  ASSERT_EQ(r.mask.type(), CV_32F);
+  // Mask: 8-bit probabilities over the part of the image the landmark model saw, which holds
+  // every landmark; high on the torso.
+  ASSERT_EQ(r.mask.type(), CV_8UC1);
+  ASSERT_EQ(r.mask.size(), r.mask_area.size());
+  EXPECT_EQ(r.mask_area & cv::Rect({}, bgr.size()), r.mask_area);
+  for (int i : {nose, left_shoulder, right_hip})
+    EXPECT_TRUE(r.mask_area.contains(cv::Point(int(r.landmarks[i].x), int(r.landmarks[i].y)))) << i;
   const cv::Point2f torso =
       (cv::Point2f(r.landmarks[left_shoulder].x, r.landmarks[left_shoulder].y) +
        cv::Point2f(r.landmarks[right_hip].x, r.landmarks[right_hip].y)) *
       0.5f;
-  EXPECT_GT(r.mask.at<float>(cv::Point(torso)), 0.5f);
+  const cv::Mat full = r.full_mask(bgr.size());
+  EXPECT_GT(full.at<uchar>(cv::Point(torso)), 128);
+  EXPECT_EQ(cv::countNonZero(full), cv::countNonZero(r.mask));
 }
 
 TEST(PoseTrackerOptions, ReadsTheDetectSectionOfTheConfig) {
@@ -146,8 +152,7 @@ TEST(PoseTracker, ReportsNoPersonOnABlankFrame) {
   PoseResult r = tracker.process(blank);
   EXPECT_FALSE(r.present);
   EXPECT_FALSE(tracker.tracking());
-  ASSERT_EQ(r.mask.size(), blank.size());
-  EXPECT_EQ(cv::countNonZero(r.mask > 0.5), 0);
+  EXPECT_TRUE(r.mask.empty());
 }
 
 TEST(PoseTracker, RejectsAnEmptyImage) {

@@ -44,7 +44,7 @@ double mae(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = {}) {
 // An occluder drawn over the scene (a flat colour unlike the background) and its mask.
 void occlude(cv::Mat& frame, cv::Mat& mask, const cv::Rect& person) {
   cv::rectangle(frame, person, cv::Scalar(255, 0, 255), cv::FILLED);
-  cv::rectangle(mask, person, cv::Scalar(1.0), cv::FILLED);
+  cv::rectangle(mask, person, cv::Scalar(255), cv::FILLED);
 }
 
 struct PlateErrors {
@@ -59,7 +59,7 @@ PlateErrors moving_and_still(const CleanPlateOptions& options) {
   CleanPlate plate(options);
   const cv::Rect still(20, 70, 24, 40);  // never moves: its pixels are never seen
   for (int f = 0; f < 60; ++f) {
-    cv::Mat frame = truth.clone(), mask = cv::Mat::zeros(h, w, CV_32F);
+    cv::Mat frame = truth.clone(), mask = cv::Mat::zeros(h, w, CV_8UC1);
     occlude(frame, mask, {-30 + f * 4, 20, 30, 50});
     occlude(frame, mask, still);
     plate.update(frame, mask);
@@ -97,7 +97,7 @@ TEST(CleanPlate, BandedSamplingConvergesToo) {
   CleanPlateOptions options;  // default bands (4) and dilation (2 % of the height)
   CleanPlate plate(options);
   for (int f = 0; f < 80; ++f) {
-    cv::Mat frame = truth.clone(), mask = cv::Mat::zeros(h, w, CV_32F);
+    cv::Mat frame = truth.clone(), mask = cv::Mat::zeros(h, w, CV_8UC1);
     occlude(frame, mask, {-20 + f * 2, 10, 20, 70});
     plate.update(frame, mask);
   }
@@ -107,13 +107,35 @@ TEST(CleanPlate, BandedSamplingConvergesToo) {
   EXPECT_LT(error, 1.0);
 }
 
+// The Detect stage hands on the mask over the landmark model's region only: a mask over an area
+// of the frame (some of it zero, some of the person reaching its edge) makes the same plate as the
+// same mask over the whole frame, pixel for pixel.
+TEST(CleanPlate, AMaskOverAnAreaIsTheSameMaskOverTheWholeFrame) {
+  const int w = 128, h = 96;
+  const cv::Mat truth = scene(w, h);
+  CleanPlate whole, part;
+  for (int f = 0; f < 40; ++f) {
+    cv::Mat frame = truth.clone(), mask = cv::Mat::zeros(h, w, CV_8UC1);
+    const cv::Rect person(-20 + f * 4, 10, 20, 70);
+    occlude(frame, mask, person);
+    cv::GaussianBlur(mask, mask, {7, 7}, 2);  // probabilities between 0 and 1 at its edge
+    const cv::Rect area = (person + cv::Point(-6, -4) + cv::Size(9, 8)) & cv::Rect(0, 0, w, h);
+    whole.update(frame, mask);
+    part.update(frame, area.empty() ? cv::Mat() : mask(area).clone(), area);
+    ASSERT_EQ(part.occluded_area(), whole.occluded_area()) << "frame " << f;
+    ASSERT_EQ(cv::norm(part.occluded(), whole.occluded(), cv::NORM_INF), 0) << "frame " << f;
+  }
+  EXPECT_EQ(cv::norm(part.plate(), whole.plate(), cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(part.seen(), whole.seen(), cv::NORM_INF), 0);
+}
+
 TEST(CleanPlate, AFrameWithNobodyAddsSamplesEverywhere) {
   const int w = 64, h = 48;
   const cv::Mat truth = scene(w, h);
   CleanPlateOptions options;
   options.bands = 1;
   CleanPlate plate(options);
-  cv::Mat frame = truth.clone(), mask = cv::Mat::zeros(h, w, CV_32F);
+  cv::Mat frame = truth.clone(), mask = cv::Mat::zeros(h, w, CV_8UC1);
   occlude(frame, mask, {10, 10, 20, 30});
   plate.update(frame, mask);
   EXPECT_LT(cv::countNonZero(plate.seen()), w * h);
@@ -195,7 +217,7 @@ TEST(CleanPlate, AnExemplarFillWithNothingToCopyFallsBackToTelea) {
   options.bands = 1;
   CleanPlate plate(options);
   const cv::Mat frame = scene(120, 80);
-  cv::Mat mask(frame.size(), CV_32F, cv::Scalar(1));
+  cv::Mat mask(frame.size(), CV_8UC1, cv::Scalar(255));
   mask(cv::Rect(0, 0, 4, 4)) = 0;  // 16 pixels seen: no 9×9 patch is whole
   ASSERT_NO_THROW(plate.update(frame, mask));
   EXPECT_EQ(cv::countNonZero(plate.seen()), 16);
@@ -207,18 +229,20 @@ TEST(CleanPlate, AnExemplarFillWithNothingToCopyFallsBackToTelea) {
 TEST(CleanPlate, BadFramesAndMasksAreUsageErrors) {
   CleanPlate plate;
   const cv::Mat frame = scene(64, 48);
-  plate.update(frame, cv::Mat::zeros(48, 64, CV_32F));
-  const auto message = [&](const cv::Mat& f, const cv::Mat& m) {
+  plate.update(frame, cv::Mat::zeros(48, 64, CV_8UC1));
+  const auto message = [&](const cv::Mat& f, const cv::Mat& m, cv::Rect area = {}) {
     try {
-      plate.update(f, m);
+      plate.update(f, m, area);
     } catch (const UsageError& e) {
       return std::string(e.what());
     }
     return std::string("no error");
   };
   EXPECT_THAT(message(scene(80, 48), {}), HasSubstr("80×48"));
-  EXPECT_THAT(message(frame, cv::Mat::zeros(48, 64, CV_8UC1)), HasSubstr("CV_32F"));
-  EXPECT_THAT(message(frame, cv::Mat::zeros(40, 64, CV_32F)), HasSubstr("64×40"));
+  EXPECT_THAT(message(frame, cv::Mat::zeros(48, 64, CV_32F)), HasSubstr("CV_8U"));
+  EXPECT_THAT(message(frame, cv::Mat::zeros(40, 64, CV_8UC1)), HasSubstr("64×40"));
+  EXPECT_THAT(message(frame, cv::Mat::zeros(20, 10, CV_8UC1), {60, 0, 10, 20}), HasSubstr("10×20 inside the frame's 64×48"));
+  EXPECT_THAT(message(frame, cv::Mat::zeros(20, 10, CV_8UC1), {0, 0, 10, 30}), HasSubstr("10×30"));
   cv::Mat grey;
   cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
   EXPECT_THAT(message(grey, {}), HasSubstr("BGR"));
