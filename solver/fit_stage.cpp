@@ -66,6 +66,7 @@ FitStageOptions fit_stage_options(const Config& config, const BodyModel& model) 
   o.fit.max_iterations = static_cast<int>(config.get_int("fit.max_iterations", 1, 1000));
   o.min_visibility = config.get_double("fit.min_visibility", 0, 1);
   o.shape_seconds = config.get_double("fit.shape_seconds", 0, 1e6);
+  o.shape_solve_frames = static_cast<int>(config.get_int("fit.shape_solve_frames", 0, 10000));
   o.hold_seconds = config.get_double("fit.hold_seconds", 0, 1e6);
   if (const std::string spec = config.get_string("fit.shape"); !spec.empty())
     o.shape = parse_shape(model.shapes(), spec);
@@ -107,7 +108,7 @@ VideoInfo FitStage::open(const VideoInfo& in) {
   if (in.fps.value() > 0) fps_ = in.fps.value();
   fitter_.emplace(model_, options_.camera.make(in.width, in.height), options_.fit);
   fitter_->set_shape(shape_);
-  start_motion();
+  start_motion(model_.shape(shape_));
   return in;
 }
 
@@ -116,8 +117,8 @@ const Camera& FitStage::camera() const {
   return fitter_->camera();
 }
 
-void FitStage::start_motion() {
-  body_ = std::make_unique<ShapedBody>(model_.shape(shape_));
+void FitStage::start_motion(ShapedBody body) {
+  body_ = std::make_unique<ShapedBody>(std::move(body));
   if (options_.smoothing) {
     try {
       smoother_.emplace(body_->joints, fps_, *options_.smoothing);
@@ -131,44 +132,60 @@ void FitStage::start_motion() {
   if (!contacts_) contacts_.emplace(fps_, feet_->rest_heights(), options_.contacts);
 }
 
+void FitStage::start_solving() {
+  // The solve reads a copy of the consensus and the model, which nothing changes while it runs.
+  auto solve = [this, consensus = consensus_, start = shape_] {
+    Frozen frozen{consensus.estimate(model_, start, options_.stature.value_or(std::nan(""))), {}};
+    frozen.body = model_.shape(frozen.estimate.shape);
+    return frozen;
+  };
+  solving_ = std::async(options_.shape_solve_frames > 0 ? std::launch::async : std::launch::deferred, solve);
+  solving_frames_ = 0;
+}
+
+std::optional<ShapedBody> FitStage::freeze_if_due() {
+  if (!solving_.valid() || solving_frames_++ < options_.shape_solve_frames) return {};
+  Frozen frozen = solving_.get();
+  shape_ = frozen.estimate.shape;
+  landmark_scale_ = frozen.estimate.landmark_scale;
+  fitter_->set_shape(frozen.body);
+  frozen_ = true;
+  return std::move(frozen.body);
+}
+
 FitStage::Fitted FitStage::fit(const FramePacket& packet) {
   Fitted out;
   BodyFit& f = out.fit;
   const double t = packet.pts;
   if (!first_time_) first_time_ = t;
   const bool recent = last_good_ && t - last_good_time_ <= options_.hold_seconds;
-  std::string why;
-  if (!packet.pose || !packet.pose->present) {
-    why = "no person in view";
-  } else {
-    const Observation seen = observe(*packet.pose, fitter_->camera(), options_.min_visibility);
+  const bool seen_anyone = packet.pose && packet.pose->present;
+  const Observation seen = seen_anyone ? observe(*packet.pose, fitter_->camera(), options_.min_visibility) : Observation{};
+  auto scaled = [&] {
     Observation o = seen;
     for (Eigen::Vector3d& p : o.world) p *= landmark_scale_;
-    PoseFitResult r = fitter_->fit(o, recent ? &*last_good_ : nullptr);
-    if (r.ok) {
-      if (!frozen_) {
-        consensus_.add(seen);
-        if (t - *first_time_ >= options_.shape_seconds) {
-          const ShapeConsensus::Estimate estimate =
-              consensus_.estimate(model_, shape_, options_.stature.value_or(std::nan("")));
-          shape_ = estimate.shape;
-          for (Eigen::Vector3d& p : o.world) p *= estimate.landmark_scale / landmark_scale_;
-          landmark_scale_ = estimate.landmark_scale;
-          fitter_->set_shape(shape_);
-          frozen_ = true;
-          // This frame is the first on the frozen shape.
-          if (PoseFitResult again = fitter_->fit(o, &r.pose); again.ok) r = again;
-        }
-      }
-      last_good_ = r.pose;
-      last_good_time_ = t;
-      f.status = FitStatus::fitted;
-      f.pose = r.pose;
-      f.reprojection_px = r.rms_px;
-      out.weights = joint_weights(o);
-    } else {
-      why = r.message;
+    return o;
+  };
+  PoseFitResult r;
+  if (seen_anyone) {
+    r = fitter_->fit(scaled(), recent ? &*last_good_ : nullptr);
+    if (r.ok && !frozen_ && !solving_.valid()) {
+      consensus_.add(seen);
+      if (t - *first_time_ >= options_.shape_seconds) start_solving();
     }
+  }
+  // This frame is the first on the frozen shape.
+  out.frozen = freeze_if_due();
+  if (out.frozen && r.ok)
+    if (PoseFitResult again = fitter_->fit(scaled(), &r.pose); again.ok) r = again;
+  std::string why = seen_anyone ? r.message : "no person in view";
+  if (r.ok) {
+    last_good_ = r.pose;
+    last_good_time_ = t;
+    f.status = FitStatus::fitted;
+    f.pose = r.pose;
+    f.reprojection_px = r.rms_px;
+    out.weights = joint_weights(scaled());
   }
   if (f.status != FitStatus::fitted) {
     f.message = why;
@@ -186,13 +203,12 @@ FitStage::Fitted FitStage::fit(const FramePacket& packet) {
 }
 
 void FitStage::process(PacketPtr packet, const Emit& emit) {
-  const bool was_frozen = frozen_;
   Fitted fitted = fit(*packet);
-  if (frozen_ && !was_frozen) {
+  if (fitted.frozen) {
     // The frames still in the smoother were fitted with the old shape: let them out on it, then
     // regularise and judge contacts on the frozen shape from here on.
     drain(emit);
-    start_motion();
+    start_motion(std::move(*fitted.frozen));
   }
   packet->fit = std::move(fitted.fit);
   if (!smoother_) {

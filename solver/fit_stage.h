@@ -11,6 +11,7 @@
 #pragma once
 
 #include <deque>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -39,6 +40,10 @@ struct FitStageOptions {
   PoseFitOptions fit;
   double min_visibility = 0.3;   // landmarks below this are not used
   double shape_seconds = 2.0;    // length of the shape consensus; then the shape is frozen
+  // Frames the consensus is solved for beside the stream (a thread of its own) before the shape
+  // freezes: the solve stays off the frame path, and the frame it lands on is the same in every run.
+  // 0: solved on the frame that closes the window.
+  int shape_solve_frames = 15;
   std::optional<Eigen::VectorXd> shape;  // given: used from the first frame, never re-estimated
   std::optional<double> stature;  // the actor's height in metres, if known: the scale of the consensus
   double hold_seconds = 0.5;     // how long a last good pose stands in for missing ones
@@ -66,10 +71,19 @@ class FitStage : public Stage {
   struct Fitted {
     BodyFit fit;
     JointWeights weights{};  // how well the landmarks saw each joint
+    std::optional<body::ShapedBody> frozen;  // on the frame the shape froze: its body
   };
   Fitted fit(const FramePacket& packet);
+  // The consensus's shape, its landmark scale and the body it makes, solved beside the stream.
+  struct Frozen {
+    ShapeConsensus::Estimate estimate;
+    body::ShapedBody body;
+  };
+  void start_solving();
+  // On the frame the solve is due, the shape frozen to its answer and the body it makes.
+  std::optional<body::ShapedBody> freeze_if_due();
   // The regularisation and foot points for the current shape, rebuilt when the shape freezes.
-  void start_motion();
+  void start_motion(body::ShapedBody body);
   void smoothed(PacketPtr packet, const MotionFrame& frame, const Emit& emit);
   void with_contacts(PacketPtr packet, const std::optional<FootContacts>& contacts, const Emit& emit);
   void drain(const Emit& emit);
@@ -79,6 +93,8 @@ class FitStage : public Stage {
   double fps_ = 30;
   std::optional<PoseFitter> fitter_;
   ShapeConsensus consensus_;
+  std::future<Frozen> solving_;
+  int solving_frames_ = 0;  // frames fitted since the solve started
   Eigen::VectorXd shape_;
   bool frozen_ = false;
   double landmark_scale_ = 1;  // the world landmarks' metres to the shape's (ShapeConsensus::Estimate)

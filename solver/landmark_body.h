@@ -15,6 +15,8 @@ inline constexpr int kLeftHipLandmark = 23, kRightHipLandmark = 24;
 class LandmarkBody {
  public:
   LandmarkBody(const body::BodyModel& model, const std::vector<body::Landmark>& landmarks, const Eigen::VectorXd& beta);
+  // On a body already shaped by `model`.
+  LandmarkBody(const body::BodyModel& model, const std::vector<body::Landmark>& landmarks, body::ShapedBody shaped);
 
   const body::BodyModel& model() const { return model_; }
   const body::ShapedBody& shaped() const { return shaped_; }

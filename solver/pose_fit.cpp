@@ -71,6 +71,10 @@ PoseFitter::~PoseFitter() = default;
 
 void PoseFitter::set_shape(const Eigen::VectorXd& beta) { body_ = std::make_unique<LandmarkBody>(model_, landmarks_, beta); }
 
+void PoseFitter::set_shape(body::ShapedBody shaped) {
+  body_ = std::make_unique<LandmarkBody>(model_, landmarks_, std::move(shaped));
+}
+
 bool PoseFitter::initial_pose(const Observation& o, Pose& pose) const {
   const int torso[] = {11, 12, 23, 24};
   for (int i : torso)

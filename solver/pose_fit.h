@@ -42,6 +42,7 @@ class PoseFitter {
   ~PoseFitter();
 
   void set_shape(const Eigen::VectorXd& beta);
+  void set_shape(body::ShapedBody shaped);  // a body `model` shaped already
   const LandmarkBody& body() const { return *body_; }
   const Camera& camera() const { return camera_; }
 

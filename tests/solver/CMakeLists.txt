@@ -7,6 +7,8 @@ doppel_tests(solver unit LINK ${link} SOURCES contacts_test.cpp motion_smoothing
 # the retargeter over the CMU takes.
 doppel_tests(solver integration LINK ${link} SOURCES fit_stage_test.cpp retarget_evaluation_test.cpp
              target_fit_test.cpp)
+# The Fit stage's shape solve runs on a thread of its own.
+doppel_tests(solver integration LABELS threaded LINK ${link} SOURCES fit_stage_solve_test.cpp)
 # Studies: many solves from random starts or shapes, the streaming solve against the
 # whole-sequence one, every CMU take and pair. Their code runs under ASan in the shorter tests above.
 doppel_tests(solver e2e LINK ${link} SOURCES retarget_convergence_test.cpp retarget_evaluation_study_test.cpp

@@ -6,11 +6,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "body/bvh_retarget.h"
-#include "body/model.h"
 #include "core/config.h"
 #include "core/error.h"
-#include "eval/landmark_synthesis.h"
+#include "fit_stage_run.h"
 
 namespace doppel::solver {
 namespace {
@@ -18,47 +16,6 @@ namespace {
 using ::testing::HasSubstr;
 
 using doppel::testing::body_model;
-using doppel::testing::shared;
-
-class FitStageTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const body::BodyModel& m = body_model();
-    actor_ = m.shape();
-    const io::Bvh bvh = io::read_bvh(shared("assets/mocap/cmu_02_02_walk.bvh"));
-    const body::BvhRetarget drive(bvh, actor_, "walk");
-    std::vector<body::Pose> take;
-    for (int f = 0; f < 60; ++f) take.push_back(drive.pose(40 + 4 * f));
-    truth_ = eval::stage_motion(actor_, take, {5.0, 1.0, 30});
-  }
-
-  // Runs the stage over the frames; `edit` may spoil frame k's landmarks.
-  std::vector<PacketPtr> run(FitStageOptions options, const std::function<void(int, PoseLandmarks&)>& edit) {
-    FitStage stage(body_model(), options);
-    VideoInfo info;
-    info.width = 1280;
-    info.height = 720;
-    stage.open(info);
-    const eval::LandmarkSynthesis synth(body_model(), actor_, stage.camera());
-    std::vector<PacketPtr> out;
-    const Emit keep = [&](PacketPtr p) { out.push_back(std::move(p)); };
-    for (size_t k = 0; k < truth_.size(); ++k) {
-      auto p = std::make_unique<FramePacket>();
-      p->index = static_cast<int64_t>(k);
-      p->pts = static_cast<double>(k) / 30;
-      p->pose = synth.exact(truth_[k]);
-      edit(static_cast<int>(k), *p->pose);
-      stage.process(std::move(p), keep);
-    }
-    stage.flush(keep);
-    shape_frozen_ = stage.shape_frozen();
-    return out;
-  }
-
-  body::ShapedBody actor_;
-  std::vector<body::Pose> truth_;
-  bool shape_frozen_ = false;
-};
 
 TEST_F(FitStageTest, HoldsThroughShortGapsAndLosesThePersonAfterLongOnes) {
   FitStageOptions options;
@@ -101,22 +58,6 @@ TEST_F(FitStageTest, AbsurdLandmarksAreIgnoredNotFatal) {
   EXPECT_EQ(out[21]->fit->status, FitStatus::fitted);
   EXPECT_LT(out[21]->fit->reprojection_px, 5.0);
   for (const auto& p : out) EXPECT_TRUE(p->fit->pose.size() == 0 || p->fit->pose.allFinite());
-}
-
-TEST_F(FitStageTest, FreezesTheShapeAfterTheConsensusWindow) {
-  FitStageOptions options;
-  options.shape_seconds = 1.0;
-  const auto out = run(options, [](int, PoseLandmarks&) {});
-  EXPECT_TRUE(shape_frozen_);
-  for (size_t k = 0; k < out.size(); ++k) EXPECT_EQ(out[k]->fit->shape_frozen, k >= 30) << k;
-  // A given shape is used from the first frame and never changes.
-  options.shape = body_model().shapes().defaults();
-  (*options.shape)[3] = 0.8;
-  const auto given = run(options, [](int, PoseLandmarks&) {});
-  for (const auto& p : given) {
-    EXPECT_TRUE(p->fit->shape_frozen);
-    EXPECT_EQ(p->fit->shape, *options.shape);
-  }
 }
 
 // The landmarks say the actor is of the default shape; a given stature keeps their proportions
