@@ -13,6 +13,7 @@
 #include "apps/config_options.h"
 #include "apps/exit_codes.h"
 #include "apps/interruptible_run.h"
+#include "apps/pose_writers.h"
 #include "apps/retarget_figures.h"
 #include "apps/run_setup.h"
 #include "core/error.h"
@@ -28,6 +29,7 @@ struct RunOptions {
   std::string input, output;
   std::string stats_json, trace;
   std::vector<std::string> motion_out;
+  std::string poses_out;
   StageShortcuts shortcuts;
   int64_t frames = -1;
   bool print_ffmpeg = false;
@@ -67,6 +69,11 @@ void run(const RunOptions& o) {
   RetargetFigures figures(config.get_int("retarget.lookahead", 0, 100000));
   if (config.get_bool("run.retarget")) figures.observe(hooks);
   auto stages = run_stages(config, models, o.motion_out, info, hooks);
+  if (!o.poses_out.empty()) {
+    if (!config.get_bool("run.detect"))
+      throw UsageError("--poses-out writes what Detect finds: it needs run.detect = true");
+    stages.insert(stages.begin() + 1, std::make_unique<JsonlPoseWriter>(o.poses_out));  // right after Detect
+  }
   if (o.print_ffmpeg) {
     auto kind = io::sink_kind(o.output);
     if (kind == io::SinkKind::raw) {
@@ -107,6 +114,9 @@ void add_run_command(CLI::App& root) {
   cmd->add_option("--motion-out", opts->motion_out,
                   "Write the motion: FILE.jsonl (a JSON object per frame) or FILE.bvh (the driving skeleton); "
                   "the fitted source's, or the target's when retargeting; repeatable; needs run.fit = true");
+  cmd->add_option("--poses-out", opts->poses_out,
+                  "Write Detect's landmarks, a JSON object per frame (as `doppel detect --jsonl` writes them); "
+                  "needs run.detect = true");
   cmd->add_option("--target-shape", opts->shortcuts.target_shape,
                   "Retarget onto this shape (name=value,... or a TOML file, see `doppel body --help`) and draw "
                   "it: sets run.fit, run.retarget, retarget.target_shape and, unless set, run.overlay = target");

@@ -92,6 +92,19 @@ TEST(DetectCli, First20FramesOfTheClipAreAllPresentInOrder) {
   EXPECT_TRUE(fs::exists(poses / "dance_1080p30_000000000000_keypoints.json"));
   EXPECT_TRUE(fs::exists(poses / "dance_1080p30_000000000019_keypoints.json"));
   EXPECT_FALSE(fs::exists(poses / "dance_1080p30_000000000020_keypoints.json"));
+  // `doppel run --poses-out` writes the same lines while it runs the rest of the pipeline; it needs
+  // Detect.
+  const fs::path from_run = dir / "run.jsonl";
+  r = sh("$DOPPEL run -q -i " + quote(clip) + " --frames 20 -o null --set run.fit=true --poses-out " +
+             quote(from_run.string()),
+         dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(read_json_lines(from_run), lines);
+  r = sh("$DOPPEL run -q -i " + quote(clip) + " --frames 1 -o null --set run.detect=false --poses-out " +
+             quote((dir / "none.jsonl").string()),
+         dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--poses-out writes what Detect finds: it needs run.detect = true"));
 }
 
 TEST(DetectCli, ErrorsNameTheFile) {

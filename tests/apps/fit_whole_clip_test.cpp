@@ -26,17 +26,19 @@ const std::string with_fit = " --set run.fit=true";
 struct FitCounts {
   std::vector<std::string> status;  // per frame
   double fraction = 0;              // fitted
+  std::vector<nlohmann::json> poses;  // Detect's landmarks per frame, when asked for
 };
 
-// Runs Detect and Fit over the whole clip; every frame comes out with a status.
-FitCounts expect_every_frame_fitted(const std::string& file) {
+// Runs Detect and Fit over the whole clip; every frame comes out with a status. With `with_poses`,
+// the same run also writes Detect's landmarks (--poses-out).
+FitCounts expect_every_frame_fitted(const std::string& file, bool with_poses = false) {
   TempDir dir;
   const std::string clip = quote(shared("data/real/" + file).string());
   const int64_t frames = counted_frames(clip, dir);
   if (frames < 0) return {};
-  const fs::path jsonl = dir / "motion.jsonl", bvh = dir / "motion.bvh";
+  const fs::path jsonl = dir / "motion.jsonl", bvh = dir / "motion.bvh", poses = dir / "poses.jsonl";
   auto r = sh("$DOPPEL run -q -i " + clip + " -o null" + with_fit + " --motion-out " + quote(jsonl.string()) +
-                  " --motion-out " + quote(bvh.string()),
+                  " --motion-out " + quote(bvh.string()) + (with_poses ? " --poses-out " + quote(poses.string()) : ""),
               dir);
   EXPECT_EQ(r.status, 0) << r.err;
   const auto lines = read_json_lines(jsonl);
@@ -62,6 +64,7 @@ FitCounts expect_every_frame_fitted(const std::string& file) {
   const io::Bvh motion = io::read_bvh(bvh);
   EXPECT_EQ(motion.frame_count(), frames);
   counts.fraction = lines.empty() ? 0 : double(fitted) / double(lines.size());
+  if (with_poses) counts.poses = read_json_lines(poses);
   std::printf("%s: %zu of %lld frames out: fitted %d (%.1f %%), held %d, lost %d\n", file.c_str(), lines.size(),
               static_cast<long long>(frames), fitted, 100 * counts.fraction, held, lost);
   return counts;
@@ -76,17 +79,11 @@ TEST(WholeClip, FitRunsThroughEveryFrameOfTheStreetHug) {
 }
 
 // Pedestrians walk in and out of view: the truth of which frames have someone to fit is the
-// detector's own answer on the same clip (`doppel detect`, the same tracker). The fit should solve
-// nearly every one of those and invent none.
+// detector's own answer in the same run (--poses-out, what `doppel detect --jsonl` writes). The fit
+// should solve nearly every one of those and invent none.
 TEST(WholeClip, FitRunsThroughEveryFrameOfVtest) {
-  TempDir dir;
-  const fs::path poses = dir / "poses.jsonl";
-  auto r = sh("$DOPPEL detect -q --input " + quote(shared("data/real/vtest.avi").string()) + " --jsonl " +
-                  quote(poses.string()),
-              dir);
-  ASSERT_EQ(r.status, 0) << r.err;
-  const auto detected = read_json_lines(poses);
-  const FitCounts fit = expect_every_frame_fitted("vtest.avi");
+  const FitCounts fit = expect_every_frame_fitted("vtest.avi", /*with_poses=*/true);
+  const auto& detected = fit.poses;
   ASSERT_EQ(fit.status.size(), detected.size());
   int present = 0, fitted_present = 0, fitted_absent = 0;
   for (size_t i = 0; i < detected.size(); ++i) {
