@@ -66,7 +66,7 @@ FitStageOptions fit_stage_options(const Config& config, const BodyModel& model) 
   o.fit.max_iterations = static_cast<int>(config.get_int("fit.max_iterations", 1, 1000));
   o.min_visibility = config.get_double("fit.min_visibility", 0, 1);
   o.shape_seconds = config.get_double("fit.shape_seconds", 0, 1e6);
-  o.shape_solve_frames = static_cast<int>(config.get_int("fit.shape_solve_frames", 0, 10000));
+  o.shape_solve_seconds = config.get_double("fit.shape_solve_seconds", 0, 60);
   o.hold_seconds = config.get_double("fit.hold_seconds", 0, 1e6);
   if (const std::string spec = config.get_string("fit.shape"); !spec.empty())
     o.shape = parse_shape(model.shapes(), spec);
@@ -106,6 +106,7 @@ FitStage::~FitStage() = default;
 
 VideoInfo FitStage::open(const VideoInfo& in) {
   if (in.fps.value() > 0) fps_ = in.fps.value();
+  solve_frames_ = static_cast<int>(std::lround(options_.shape_solve_seconds * fps_));
   fitter_.emplace(model_, options_.camera.make(in.width, in.height), options_.fit);
   fitter_->set_shape(shape_);
   start_motion(model_.shape(shape_));
@@ -139,12 +140,12 @@ void FitStage::start_solving() {
     frozen.body = model_.shape(frozen.estimate.shape);
     return frozen;
   };
-  solving_ = std::async(options_.shape_solve_frames > 0 ? std::launch::async : std::launch::deferred, solve);
+  solving_ = std::async(solve_frames_ > 0 ? std::launch::async : std::launch::deferred, solve);
   solving_frames_ = 0;
 }
 
 std::optional<ShapedBody> FitStage::freeze_if_due() {
-  if (!solving_.valid() || solving_frames_++ < options_.shape_solve_frames) return {};
+  if (!solving_.valid() || solving_frames_++ < solve_frames_) return {};
   Frozen frozen = solving_.get();
   shape_ = frozen.estimate.shape;
   landmark_scale_ = frozen.estimate.landmark_scale;

@@ -40,10 +40,10 @@ struct FitStageOptions {
   PoseFitOptions fit;
   double min_visibility = 0.3;   // landmarks below this are not used
   double shape_seconds = 2.0;    // length of the shape consensus; then the shape is frozen
-  // Frames the consensus is solved for beside the stream (a thread of its own) before the shape
-  // freezes: the solve stays off the frame path, and the frame it lands on is the same in every run.
-  // 0: solved on the frame that closes the window.
-  int shape_solve_frames = 15;
+  // Stream time the consensus is solved in beside the stream (a thread of its own) before the
+  // shape freezes, as a whole number of frames: the solve stays off the frame path, and the frame it
+  // lands on is the same in every run. 0: solved on the frame that closes the window.
+  double shape_solve_seconds = 1.0;
   std::optional<Eigen::VectorXd> shape;  // given: used from the first frame, never re-estimated
   std::optional<double> stature;  // the actor's height in metres, if known: the scale of the consensus
   double hold_seconds = 0.5;     // how long a last good pose stands in for missing ones
@@ -94,6 +94,7 @@ class FitStage : public Stage {
   std::optional<PoseFitter> fitter_;
   ShapeConsensus consensus_;
   std::future<Frozen> solving_;
+  int solve_frames_ = 0;    // shape_solve_seconds at the stream's rate
   int solving_frames_ = 0;  // frames fitted since the solve started
   Eigen::VectorXd shape_;
   bool frozen_ = false;

@@ -17,7 +17,7 @@ TEST(EvalFitCli, ReportsTheFitOfANoisyWalk) {
   const std::string walk = quote(shared("assets/mocap/cmu_02_02_walk.bvh").string());
   const Shell r = sh("$DOPPEL eval-fit --motion " + walk +
                          " --shape height=0.7,weight=0.3 --noise-px 2 --noise-world-cm 3 --dropout 0.05 --yaw 30"
-                         " --set fit.shape_seconds=1.5 --report " + quote((dir / "r.json").string()),
+                         " --set fit.shape_seconds=1.5 --set fit.shape_solve_seconds=0.5 --report " + quote((dir / "r.json").string()),
                      dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("MPJPE"));
@@ -26,7 +26,7 @@ TEST(EvalFitCli, ReportsTheFitOfANoisyWalk) {
   // The 2.5 s take at 30 fps.
   EXPECT_EQ(j["frames"], 75);
   EXPECT_EQ(j["fitted"], 75);
-  // The first 1.5 s and the 15 frames its consensus is solved in are fitted on the default body,
+  // The first 1.5 s and the 0.5 s its consensus is solved in are fitted on the default body,
   // 30 cm shorter than this actor: only once the consensus shape is frozen must the fit be good.
   EXPECT_EQ(j["shape_frozen"]["frames"], 15);
   EXPECT_LT(j["shape_frozen"]["mpjpe_cm"].get<double>(), 3.0);

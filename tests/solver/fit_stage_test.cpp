@@ -60,11 +60,26 @@ TEST_F(FitStageTest, AbsurdLandmarksAreIgnoredNotFatal) {
   for (const auto& p : out) EXPECT_TRUE(p->fit->pose.size() == 0 || p->fit->pose.allFinite());
 }
 
+// A given shape is used from the first frame and never changes.
+TEST_F(FitStageTest, AGivenShapeIsUsedFromTheFirstFrame) {
+  FitStageOptions options;
+  options.shape_seconds = 0.5;
+  options.shape = body_model().shapes().defaults();
+  (*options.shape)[3] = 0.8;
+  const auto given = run(options, [](int, PoseLandmarks&) {}, 22);
+  ASSERT_EQ(given.size(), 22u);
+  for (const auto& p : given) {
+    EXPECT_TRUE(p->fit->shape_frozen);
+    EXPECT_EQ(p->fit->shape, *options.shape);
+  }
+}
+
 // The landmarks say the actor is of the default shape; a given stature keeps their proportions
 // at its own size, from the first frame (before the consensus) to the frozen shape.
 TEST_F(FitStageTest, AGivenStatureIsTheShapesStatureThroughout) {
   FitStageOptions options;
   options.shape_seconds = 1.0;
+  options.shape_solve_seconds = 0.5;  // frozen from frame 45
   options.stature = actor_.stature + 0.12;
   const auto out = run(options, [](int, PoseLandmarks&) {});
   ASSERT_TRUE(shape_frozen_);
