@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Runs every benchmark program of a build and a CLI latency run; JSON results in OUT_DIR.
+# Runs every benchmark program of a build, then the throughput table (scripts/throughput.sh);
+# JSON results and out/bench/throughput.md in OUT_DIR.
 set -euo pipefail
 build="${1:-build/release}"; out="${2:-out/bench}"
-shared="${DOPPEL_SHARED:-$(cd "$(dirname "$0")/../.." && pwd)/shared}"
 mkdir -p "$out"
 for bin in "$build"/bench/*_bench; do
   [[ -x "$bin" ]] || continue
@@ -10,13 +10,7 @@ for bin in "$build"/bench/*_bench; do
   echo "bench: $name" >&2
   "$bin" --benchmark_out="$out/$name.json" --benchmark_out_format=json
 done
-# The whole command line on the bundled 1080p clip, decoded once to y4m, to null: with no stages
-# (the stream alone), then with the Detect stage `doppel run` has by default.
-y4m="$(mktemp --suffix=.y4m)"
-"$build/bin/doppel" run -q -i "$shared/data/real/dance_1080p30.mp4" -o "$y4m" --set run.detect=false
-echo "bench: doppel run 1080p y4m -> null (no stages)" >&2
-"$build/bin/doppel" run -i "$y4m" -o null --set run.detect=false --stats-json "$out/passthrough_1080p.json"
-echo "bench: doppel run 1080p y4m -> null (Detect)" >&2
-"$build/bin/doppel" run -i "$y4m" -o null --stats-json "$out/detect_1080p.json"
-rm -f "$y4m"
+# The whole command line on the bundled clip at 1080p, 720p and 540p, file mode: the stream alone,
+# Detect only and the whole pipeline (out/bench/throughput.md, quoted in docs/performance.md).
+"$(dirname "$0")/throughput.sh" "$build" "$out"
 echo "results in $out" >&2

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Throughput of the whole command line, file mode (y4m -> null, nothing dropped), in one run: the
+# bundled 1080p30 dance clip decoded once to y4m at each height, then `doppel run` three ways —
+# no stages (the stream alone), Detect only (the default stages), and the whole pipeline with a
+# target built from an A-pose photo — so the two floors are measured beside the full figure.
+# Writes OUT_DIR/throughput.md (the table docs/performance.md quotes) and each run's stats JSON.
+# Usage: scripts/throughput.sh [BUILD_DIR] [OUT_DIR] [HEIGHTS...]   (default build/release out/bench 1080 720 540)
+set -euo pipefail
+build="${1:-build/release}"; out="${2:-out/bench}"
+if (($# > 2)); then heights=("${@:3}"); else heights=(1080 720 540); fi
+shared="${DOPPEL_SHARED:-$(cd "$(dirname "$0")/../.." && pwd)/shared}"
+doppel="$build/bin/doppel"
+mkdir -p "$out"
+work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
+echo "throughput: building the target from apose/iper_001_11_1_0000.jpg" >&2
+"$doppel" build-target -q --input "$shared/data/real/apose/iper_001_11_1_0000.jpg" --out "$work/t.doppel" 2>/dev/null
+table="$out/throughput.md"
+{
+  echo "| height | mode | fps | CPU ms/frame | peak RSS MB | stage CPU ms/frame |"
+  echo "|---|---|---:|---:|---:|---|"
+} >"$table"
+for h in "${heights[@]}"; do
+  ffmpeg -v error -y -i "$shared/data/real/dance_1080p30.mp4" -vf "scale=-2:$h" -f yuv4mpegpipe -pix_fmt yuv420p "$work/in.y4m"
+  for mode in stream detect full; do
+    case $mode in
+      stream) args=(--set run.detect=false) ;;
+      detect) args=() ;;
+      full) args=(--target "$work/t.doppel") ;;
+    esac
+    echo "throughput: ${h}p $mode" >&2
+    json="$out/throughput_${h}p_$mode.json"
+    "$doppel" run -q -i "$work/in.y4m" -o null "${args[@]}" --stats-json "$json"
+    python3 - "$json" "$h" "$mode" >>"$table" <<'EOF'
+import json, sys
+j = json.load(open(sys.argv[1]))
+stages = ", ".join(f"{s['name']} {s['cpu_ms_per_frame']:.1f}" for s in j["stages"])
+print(f"| {sys.argv[2]}p | {sys.argv[3]} | {j['fps']:.1f} | {j['cpu_ms_per_frame']:.1f} | {j['peak_rss_mb']:.0f} | {stages} |")
+EOF
+  done
+done
+cat "$table"
