@@ -106,8 +106,7 @@ bool natural_less(const std::string& a, const std::string& b) {
 }
 
 bool has_image_extension(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  const std::string ext = lower_extension(path);
   static const char* known[] = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff",
                                 ".webp", ".pgm", ".ppm", ".pnm", ".jp2"};
   return std::any_of(std::begin(known), std::end(known), [&](const char* k) { return ext == k; });

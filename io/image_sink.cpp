@@ -1,6 +1,5 @@
 #include "io/image_sink.h"
 
-#include <algorithm>
 #include <filesystem>
 #include <vector>
 
@@ -26,11 +25,8 @@ std::string alternatives(const fs::path& path, const std::string& extension) {
 
 }  // namespace
 
-ImageSink::ImageSink(std::string path) : path_(std::move(path)) {
+ImageSink::ImageSink(std::string path) : path_(std::move(path)), extension_(lower_extension(path_)) {
   const fs::path p(path_);
-  extension_ = p.extension().string();
-  std::transform(extension_.begin(), extension_.end(), extension_.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   partial_ = (p.parent_path() / ("." + p.filename().string() + ".partial")).string();
 }
 

@@ -25,12 +25,6 @@ namespace {
 
 bool starts_with(const std::string& s, std::string_view prefix) { return s.rfind(prefix, 0) == 0; }
 
-std::string lower_extension(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
 bool is_v4l2_path(const std::string& s) { return starts_with(s, "/dev/video"); }
 
 // A y4m stream is recognised by its signature whatever the file is called.

@@ -37,8 +37,7 @@ VideoFileSink::VideoFileSink(std::string path, std::string fourcc)
 void VideoFileSink::open(const VideoInfo& info) {
   check_writable_path(path_);
   route_ffmpeg_logs();
-  std::string ext = fs::path(path_).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  const std::string ext = lower_extension(path_);
   std::vector<std::string> candidates;
   if (fourcc_ != "auto") {
     candidates = {fourcc_};

@@ -108,8 +108,9 @@ VideoInfo FitStage::open(const VideoInfo& in) {
   if (in.fps.value() > 0) fps_ = in.fps.value();
   solve_frames_ = static_cast<int>(std::lround(options_.shape_solve_seconds * fps_));
   fitter_.emplace(model_, options_.camera.make(in.width, in.height), options_.fit);
-  fitter_->set_shape(shape_);
-  start_motion(model_.shape(shape_));
+  ShapedBody body = model_.shape(shape_);
+  fitter_->set_shape(body);
+  start_motion(std::move(body));
   return in;
 }
 
@@ -186,7 +187,7 @@ FitStage::Fitted FitStage::fit(const FramePacket& packet) {
     f.status = FitStatus::fitted;
     f.pose = r.pose;
     f.reprojection_px = r.rms_px;
-    out.weights = joint_weights(scaled());
+    out.weights = joint_weights(seen);  // the landmarks' weights, whatever their scale
   }
   if (f.status != FitStatus::fitted) {
     f.message = why;

@@ -54,6 +54,16 @@ std::vector<std::string> names_in(const fs::path& dir) {
   return names;
 }
 
+// The message of the UsageError `f` throws; "no error" if it throws none.
+std::string usage_error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
 TEST(ImageSink, ChosenByTheExtensionUnlessThePathIsASequence) {
   for (const char* spec : {"out.png", "OUT.JPG", "shot.jpeg", "a/b.bmp", "scan.tiff", "scan.tif", "web.webp"}) {
     EXPECT_EQ(sink_kind(spec), SinkKind::image) << spec;
@@ -95,15 +105,11 @@ TEST(ImageSink, AnInputKnownToHoldMoreFramesIsRefusedBeforeTheFirst) {
   testing::TempDir dir;
   const fs::path path = dir / "out.png";
   ImageSink sink(path.string());
-  try {
-    sink.open(format(795));
-    FAIL() << "opened";
-  } catch (const UsageError& e) {
-    EXPECT_THAT(e.what(), HasSubstr(path.string()));
-    EXPECT_THAT(e.what(), HasSubstr("795"));
-    EXPECT_THAT(e.what(), HasSubstr((dir / "out").string() + "/%06d.png"));
-    EXPECT_THAT(e.what(), HasSubstr("--frames 1"));
-  }
+  const std::string message = usage_error_of([&] { sink.open(format(795)); });
+  EXPECT_THAT(message, HasSubstr(path.string()));
+  EXPECT_THAT(message, HasSubstr("795"));
+  EXPECT_THAT(message, HasSubstr((dir / "out").string() + "/%06d.png"));
+  EXPECT_THAT(message, HasSubstr("--frames 1"));
   EXPECT_TRUE(names_in(dir.path()).empty());
 }
 
@@ -113,13 +119,9 @@ TEST(ImageSink, APipeOfUnknownLengthEndsAtItsSecondFrameKeepingTheFirst) {
   ImageSink sink(path.string());
   sink.open(format(-1));
   sink.write(frame(0));
-  try {
-    sink.write(frame(1));
-    FAIL() << "a second frame was written";
-  } catch (const UsageError& e) {
-    EXPECT_THAT(e.what(), HasSubstr(path.string()));
-    EXPECT_THAT(e.what(), HasSubstr("frame 1 arrived"));
-  }
+  const std::string message = usage_error_of([&] { sink.write(frame(1)); });
+  EXPECT_THAT(message, HasSubstr(path.string()));
+  EXPECT_THAT(message, HasSubstr("frame 1 arrived"));
   EXPECT_EQ(cv::norm(cv::imread(path.string()), frame(0), cv::NORM_INF), 0);
   EXPECT_EQ(names_in(dir.path()), std::vector<std::string>{"out.png"});
 }
