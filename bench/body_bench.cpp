@@ -46,6 +46,23 @@ void BM_ShapeJointsOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_ShapeJointsOnly)->Unit(benchmark::kMicrosecond);
 
+// What a shape fit's cost pays per evaluation and chunk of 8 parameters (fit_shape's Ceres
+// dynamic autodiff stride): joints and stature with 8 derivatives.
+void BM_ShapeJointsJets(benchmark::State& state) {
+  using Jet = ceres::Jet<double, 8>;
+  Eigen::VectorXd beta = model().shapes().defaults();
+  beta[model().shapes().index("height")] = 0.8;
+  std::vector<Jet> jets(beta.size());
+  for (int i = 0; i < beta.size(); ++i) jets[i] = i < 8 ? Jet(beta[i], i) : Jet(beta[i]);
+  std::array<Vec3<Jet>, kJointCount> joints;
+  Jet stature;
+  for (auto _ : state) {
+    model().rest_joints(jets.data(), joints.data(), &stature);
+    benchmark::DoNotOptimize(joints);
+  }
+}
+BENCHMARK(BM_ShapeJointsJets)->Unit(benchmark::kMicrosecond);
+
 void BM_ForwardKinematics(benchmark::State& state) {
   const ShapedBody s = model().shape();
   const Pose pose = some_pose();

@@ -51,12 +51,13 @@ BodyModel BodyModel::load(const fs::path& dir) {
   }
   m.skin_ = collapse_weights(load_mhw(dir / "rigs" / "default_weights.mhw", m.rig_, n), m.binding_, fallback);
 
-  std::vector<std::vector<int>> groups;
-  for (int j = 0; j < kJointCount; ++j)
-    for (int rj : m.binding_.pivots[j]) {
-      m.pivot_points_[j].push_back(static_cast<int>(groups.size()));
-      groups.push_back(m.rig_.joints[rj]);
-    }
+  std::vector<PointBasis::Group> groups(kJointCount);
+  for (int j = 0; j < kJointCount; ++j) {
+    const std::vector<int>& pivots = m.binding_.pivots[j];
+    for (int rj : pivots)
+      for (int v : m.rig_.joints[rj])
+        groups[j].emplace_back(v, 1.0 / (pivots.size() * m.rig_.joints[rj].size()));
+  }
   double lo = std::numeric_limits<double>::max(), hi = -lo;
   for (int v : m.mesh_.surface) {
     lo = std::min(lo, m.mesh_.vertices[v].y());
@@ -66,10 +67,10 @@ BodyModel BodyModel::load(const fs::path& dir) {
     const double y = m.mesh_.vertices[v].y();
     if (y < lo + kExtremeBand) {
       m.bottom_points_.push_back(static_cast<int>(groups.size()));
-      groups.push_back({v});
+      groups.push_back({{v, 1.0}});
     } else if (y > hi - kExtremeBand) {
       m.top_points_.push_back(static_cast<int>(groups.size()));
-      groups.push_back({v});
+      groups.push_back({{v, 1.0}});
     }
   }
   m.basis_ = PointBasis(m.shapes_, m.mesh_.vertices, groups);

@@ -7,12 +7,14 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "body/kinematics.h"
 #include "body/makehuman.h"
+#include "body/scalar_part.h"
 #include "body/shape.h"
 #include "body/skeleton.h"
 
@@ -55,9 +57,9 @@ class BodyModel {
   RigBinding binding_;
   ShapeSpace shapes_;
   SkinBinding skin_;
-  // Basis points: the pivot rig joints, then candidates for the lowest and the highest vertex.
+  // Basis points: the driving joints (each the mean of its pivot rig joints, themselves means of
+  // vertices), then candidates for the lowest and the highest vertex.
   PointBasis basis_;
-  std::array<std::vector<int>, kJointCount> pivot_points_;
   std::vector<int> bottom_points_, top_points_;
 };
 
@@ -65,20 +67,25 @@ template <class T>
 void BodyModel::rest_joints(const T* beta, Vec3<T>* joints, T* stature) const {
   std::vector<T> w(shapes_.target_count());
   shapes_.weights(beta, w.data());
-  T bottom(0), top(0);
-  for (size_t i = 0; i < bottom_points_.size(); ++i) {
-    const T y = basis_.point(bottom_points_[i], w.data()).y();
-    if (i == 0 || y < bottom) bottom = y;
-  }
-  for (size_t i = 0; i < top_points_.size(); ++i) {
-    const T y = basis_.point(top_points_[i], w.data()).y();
-    if (i == 0 || y > top) top = y;
-  }
+  // The lowest and the highest candidate are chosen on values alone, the way a Jet compares, so
+  // only the two chosen are evaluated with derivatives.
+  std::vector<double> value(w.size());
+  for (size_t t = 0; t < w.size(); ++t) value[t] = scalar_part(w[t]);
+  auto extreme = [&](const std::vector<int>& candidates, auto better) {
+    int best = candidates.front();
+    double best_y = basis_.coordinate(best, 1, value.data());
+    for (size_t i = 1; i < candidates.size(); ++i)
+      if (const double y = basis_.coordinate(candidates[i], 1, value.data()); better(y, best_y)) {
+        best = candidates[i];
+        best_y = y;
+      }
+    return basis_.coordinate(best, 1, w.data());
+  };
+  const T bottom = extreme(bottom_points_, std::less<>());
+  const T top = extreme(top_points_, std::greater<>());
   *stature = top - bottom;
   for (int j = 0; j < kJointCount; ++j) {
-    Vec3<T> sum = Vec3<T>::Zero();
-    for (int p : pivot_points_[j]) sum += basis_.point(p, w.data());
-    joints[j] = sum / T(static_cast<double>(pivot_points_[j].size()));
+    joints[j] = basis_.point(j, w.data());
     joints[j].y() -= bottom;
   }
 }

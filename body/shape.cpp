@@ -157,23 +157,23 @@ std::vector<Eigen::Vector3d> ShapeSpace::apply(const std::vector<Eigen::Vector3d
 }
 
 PointBasis::PointBasis(const ShapeSpace& space, const std::vector<Eigen::Vector3d>& base,
-                       const std::vector<std::vector<int>>& groups) {
+                       const std::vector<Group>& groups) {
   // Which points each vertex contributes to, so a target is scattered in one pass.
   std::vector<std::vector<std::pair<int, double>>> uses(base.size());
   std::vector<Eigen::Matrix3Xd> deltas(groups.size(), Eigen::Matrix3Xd::Zero(3, space.target_count()));
   points_.resize(groups.size());
   for (size_t g = 0; g < groups.size(); ++g) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (int v : groups[g]) {
-      sum += base[v];
-      uses[v].emplace_back(static_cast<int>(g), 1.0 / groups[g].size());
+    for (const auto& [v, weight] : groups[g]) {
+      sum += weight * base[v];
+      uses[v].emplace_back(static_cast<int>(g), weight);
     }
-    points_[g].base = sum / groups[g].size();
+    points_[g].base = sum;
   }
   for (int t = 0; t < space.target_count(); ++t) {
     const Target& target = space.target(t);
     for (size_t k = 0; k < target.vertices.size(); ++k)
-      for (const auto& [g, share] : uses[target.vertices[k]]) deltas[g].col(t) += share * target.offsets[k];
+      for (const auto& [g, weight] : uses[target.vertices[k]]) deltas[g].col(t) += weight * target.offsets[k];
   }
   for (size_t g = 0; g < groups.size(); ++g)
     for (int t = 0; t < space.target_count(); ++t)

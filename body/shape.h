@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -101,22 +102,30 @@ void ShapeSpace::weights(const T* beta, T* weights) const {
   }
 }
 
-// A few points of the rest body (each the mean of some vertices) as a linear function of the
-// target weights, so that joints and extremes can be evaluated for a shape without the mesh —
-// cheap enough to differentiate with Jets.
+// A few points of the rest body (each a weighted sum of vertices: a mean, a joint between
+// means) as a linear function of the target weights, so that joints and extremes can be
+// evaluated for a shape without the mesh — cheap enough to differentiate with Jets.
 class PointBasis {
  public:
+  using Group = std::vector<std::pair<int, double>>;  // (vertex, weight)
+
   PointBasis() = default;
-  PointBasis(const ShapeSpace& space, const std::vector<Eigen::Vector3d>& base,
-             const std::vector<std::vector<int>>& groups);
+  PointBasis(const ShapeSpace& space, const std::vector<Eigen::Vector3d>& base, const std::vector<Group>& groups);
 
   int size() const { return static_cast<int>(points_.size()); }
   // Point i for target weights `w` (ShapeSpace::target_count() values).
   template <class T>
   Eigen::Matrix<T, 3, 1> point(int i, const T* w) const {
+    Eigen::Matrix<T, 3, 1> out;
+    for (int axis = 0; axis < 3; ++axis) out[axis] = coordinate(i, axis, w);
+    return out;
+  }
+  template <class T>
+  T coordinate(int i, int axis, const T* w) const {
     const Point& p = points_[i];
-    Eigen::Matrix<T, 3, 1> out = p.base.cast<T>();
-    for (size_t k = 0; k < p.targets.size(); ++k) out += p.deltas[k].cast<T>() * w[p.targets[k]];
+    T out(p.base[axis]);
+    // A Jet times a double: half the work of a Jet times a Jet.
+    for (size_t k = 0; k < p.targets.size(); ++k) out += w[p.targets[k]] * p.deltas[k][axis];
     return out;
   }
 

@@ -21,17 +21,14 @@
 #include "body/body_model.h"
 #include "body/kinematics.h"
 #include "body/landmarks.h"
+#include "body/scalar_part.h"
 #include "core/camera.h"
 #include "solver/observation.h"
 #include "solver/pose_costs.h"
 
 namespace doppel::solver {
 
-inline double scalar_part(double x) { return x; }
-template <class J, int N>
-double scalar_part(const ceres::Jet<J, N>& x) {
-  return x.a;
-}
+using body::scalar_part;
 
 // The shape space's size the fit's derivatives are laid out for: β's, then the pose's.
 inline constexpr int kShapeSize = 25;
