@@ -28,7 +28,9 @@ std::string trim(const std::string& s) {
 
 Eigen::VectorXd parse_shape(const ShapeSpace& space, const std::string& spec) {
   Eigen::VectorXd beta = space.defaults();
-  if (spec.ends_with(".toml") || std::filesystem::is_regular_file(spec)) {
+  // An inline list of every parameter is longer than a file name may be: not a file, no error.
+  std::error_code not_a_file;
+  if (spec.ends_with(".toml") || std::filesystem::is_regular_file(spec, not_a_file)) {
     toml::table table;
     try {
       table = toml::parse_file(spec);

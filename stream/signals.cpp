@@ -20,6 +20,8 @@ sigset_t stop_signals() {
 SignalWatcher::SignalWatcher(std::function<void(int, int)> on_signal)
     : on_signal_(std::move(on_signal)) {
   ::signal(SIGPIPE, SIG_IGN);
+  // A file grown past RLIMIT_FSIZE is a write error naming it (EFBIG, exit 4), not a core dump.
+  ::signal(SIGXFSZ, SIG_IGN);
   sigset_t set = stop_signals();
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   thread_ = std::thread([this, set] {
