@@ -21,9 +21,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A printf frame-number conversion: %d, %5d, %05d.
+// A printf frame-number conversion: %d, %5d, %05d (widths up to 99: a wider one is no pattern).
 const std::regex& printf_number() {
-  static const std::regex re("%0?[0-9]*d");
+  static const std::regex re("%0?[0-9]{0,2}d");
   return re;
 }
 
@@ -45,13 +45,15 @@ std::vector<std::string> list_files(const std::string& spec) {
   std::error_code ec;
   if (fs::is_directory(spec, ec)) {
     for (const auto& e : fs::directory_iterator(spec, ec)) {
-      if (e.is_regular_file() && has_image_extension(e.path().string())) files.push_back(e.path().string());
+      if (e.is_regular_file(ec) && has_image_extension(e.path().string())) files.push_back(e.path().string());
     }
   } else if (std::regex_search(spec, printf_number())) {
     // Like FFmpeg's image2 demuxer: the first number may be anywhere in 0..4; stop at a gap.
+    // A name too long for the file system (a wide pattern) exists as little as a missing one.
+    auto exists = [&](int64_t i) { return fs::exists(format_frame(spec, i), ec); };
     int64_t first = 0;
-    while (first < 5 && !fs::exists(format_frame(spec, first))) ++first;
-    for (int64_t i = first; first < 5 && fs::exists(format_frame(spec, i)); ++i) {
+    while (first < 5 && !exists(first)) ++first;
+    for (int64_t i = first; first < 5 && exists(i); ++i) {
       files.push_back(format_frame(spec, i));
     }
     return files;  // already in frame order

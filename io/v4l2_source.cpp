@@ -4,6 +4,7 @@
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <limits>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -49,8 +50,8 @@ std::string size_text(int w, int h) {
 
 V4l2SourceSettings V4l2SourceSettings::from_config(const Config& config) {
   V4l2SourceSettings s;
-  s.width = static_cast<int>(config.get_int("input.v4l2.width", 1, 16384));
-  s.height = static_cast<int>(config.get_int("input.v4l2.height", 1, 16384));
+  s.width = static_cast<int>(config.get_int("input.v4l2.width", 1, kV4l2MaxSide));
+  s.height = static_cast<int>(config.get_int("input.v4l2.height", 1, kV4l2MaxSide));
   s.fps = config.get_double("input.v4l2.fps", 0.1, 1000.0);
   s.format = parse_format(config.get_string("input.v4l2.format"));
   s.buffers = static_cast<int>(config.get_int("input.v4l2.buffers", 1, 32));
@@ -157,6 +158,10 @@ void V4l2Source::negotiate_format(const V4l2SourceSettings& settings) {
   if (pix.width == 0 || pix.height == 0) {
     throw DeviceError(path_ + ": the driver set an empty size");
   }
+  if (pix.width > kV4l2MaxSide || pix.height > kV4l2MaxSide) {
+    throw DeviceError(fmt::format("{}: the driver set a size of {}x{}, more than {} a side", path_, pix.width,
+                                  pix.height, kV4l2MaxSide));
+  }
   if (want == V4L2_PIX_FMT_YUYV && pix.width % 2 != 0) {
     throw DeviceError(path_ + ": the driver set an odd YUYV width (" + std::to_string(pix.width) +
                       ")");
@@ -191,7 +196,8 @@ void V4l2Source::negotiate_rate(double fps) {
     return;
   }
   const auto& tpf = parm.parm.capture.timeperframe;
-  if (tpf.numerator == 0 || tpf.denominator == 0) return;
+  constexpr uint32_t kMaxTerm = std::numeric_limits<int>::max();
+  if (tpf.numerator == 0 || tpf.denominator == 0 || tpf.numerator > kMaxTerm || tpf.denominator > kMaxTerm) return;
   Rational actual{static_cast<int>(tpf.denominator), static_cast<int>(tpf.numerator)};
   if (std::abs(actual.value() - info_.fps.value()) > 1e-3) {
     spdlog::info("{}: asked for {} fps, the device delivers {:g}", path_, fps, actual.value());
@@ -249,7 +255,13 @@ void V4l2Source::release() {
 bool V4l2Source::read(cv::Mat& bgr, FrameMeta& meta) {
   v4l2_buffer buf{};
   cv::Mat frame;  // a fresh image per frame: the caller may still hold the previous one
+  // A camera whose every frame fails to decode has stalled as surely as one that sends none.
+  const auto deadline = SteadyClock::now() + timeout_;
   for (;;) {
+    if (SteadyClock::now() > deadline) {
+      throw DeviceError(fmt::format("{}: no frame it could decode for {:g} s at frame {} ({} corrupt)", path_,
+                                    static_cast<double>(timeout_.count()) / 1000.0, delivered_, dropped_corrupt_));
+    }
     dequeue(buf);
     bool ok = !(buf.flags & V4L2_BUF_FLAG_ERROR) && decode(buf, frame);
     count_sequence(buf.sequence);

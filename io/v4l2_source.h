@@ -16,6 +16,9 @@
 
 namespace doppel::io {
 
+// The largest capture width or height asked for or accepted from a driver.
+inline constexpr int kV4l2MaxSide = 16384;
+
 struct V4l2SourceSettings {
   enum class Format { automatic, yuyv, mjpeg };
 

@@ -14,10 +14,14 @@
 #include <memory>
 
 #include <opencv2/core.hpp>
+#include <spdlog/spdlog.h>
 
 #include "core/error.h"
 #include "io/v4l2_source.h"
 #include "../io/fake_v4l2_device.h"
+
+// Every negotiated size and rate that differs from the request is logged at info level.
+[[maybe_unused]] static const bool quiet = (spdlog::set_level(spdlog::level::err), true);
 
 namespace {
 

@@ -96,7 +96,7 @@ class FakeV4l2Device : public io::V4l2Device {
   // ---- what happened ----
   int opens = 0, closes = 0, mmaps = 0, munmaps = 0, streamons = 0, streamoffs = 0;
   std::set<int> open_fds;
-  std::map<void*, size_t> mapped;
+  std::multimap<void*, size_t> mapped;  // a driver may hand out one buffer twice: each mapping counts
   uint32_t requested_buffers = 0;
   v4l2_format format{};                       // as last set by VIDIOC_S_FMT
   v4l2_streamparm parm{};                     // as last set by VIDIOC_S_PARM
@@ -169,7 +169,7 @@ class FakeV4l2Device : public io::V4l2Device {
       return fail_map(EINVAL);
     }
     ++mmaps;
-    mapped[buffers_[index].data()] = length;
+    mapped.emplace(buffers_[index].data(), length);
     return buffers_[index].data();
   }
 

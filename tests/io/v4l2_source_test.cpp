@@ -194,6 +194,19 @@ TEST(V4l2Source, CountsSequenceGapsExactly) {
   }
 }
 
+TEST(V4l2Source, ACameraSendingOnlyCorruptFramesTimesOut) {
+  auto dev = camera({V4L2_PIX_FMT_MJPEG});
+  for (uint32_t s = 2; s < 100000; ++s) dev->corrupt.insert(s);
+  auto s = settings();
+  s.frame_timeout = std::chrono::milliseconds(200);
+  V4l2Source source("/dev/video0", s, dev);
+  read_frames(source, 2);
+  cv::Mat frame;
+  FrameMeta meta;
+  EXPECT_THAT(device_error([&] { source.read(frame, meta); }),
+              ::testing::MatchesRegex("/dev/video0: no frame it could decode for 0.2 s at frame 2 \\([0-9]+ corrupt\\)"));
+}
+
 TEST(V4l2Source, SkipsAndCountsCorruptFrames) {
   auto dev = camera({V4L2_PIX_FMT_MJPEG});
   dev->corrupt = {2};
