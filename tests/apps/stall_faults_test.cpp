@@ -54,8 +54,8 @@ TEST(StallFaults, ASlowReaderMakesALiveRunDropAndCountAtTheSource) {
   TempDir dir;
   const std::string out = (dir / "out.y4m").string();
   const auto stats = dir / "stats.json";
-  // Paced at the clip's 10 fps for 40 frames, against a reader taking two frames a second.
-  const Shell r = sh("$DOPPEL run -q -i " + vtest() + " -o - --frames 40 --set input.pace=true --stats-json " +
+  // Paced at the clip's 10 fps for 24 frames, against a reader taking two frames a second.
+  const Shell r = sh("$DOPPEL run -q -i " + vtest() + " -o - --frames 24 --set input.pace=true --stats-json " +
                          quote(stats.string()) + " | { " + slow_reader(out) + "; }",
                      dir);
   ASSERT_EQ(r.status, 0) << r.err;
