@@ -81,13 +81,9 @@ TEST(V4l2Sink, WritesI420AndBgr24) {
 }
 
 TEST(V4l2Sink, RejectsAnUnknownFormatNamingTheKey) {
-  try {
-    V4l2Sink sink("/dev/video1", "rgb565", loopback());
-    FAIL() << "no UsageError";
-  } catch (const UsageError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("output.v4l2_format"));
-    EXPECT_THAT(e.what(), HasSubstr("rgb565"));
-  }
+  const std::string message = usage_error([] { V4l2Sink("/dev/video1", "rgb565", loopback()); });
+  EXPECT_THAT(message, HasSubstr("output.v4l2_format"));
+  EXPECT_THAT(message, HasSubstr("rgb565"));
 }
 
 TEST(V4l2Sink, NeedsAnOutputDevice) {

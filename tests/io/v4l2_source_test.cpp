@@ -108,13 +108,9 @@ TEST(V4l2Source, SettingsComeFromTheConfig) {
   config.set("input.v4l2.format=mjpeg");
   EXPECT_EQ(V4l2SourceSettings::from_config(config).format, Format::mjpeg);
   config.set("input.v4l2.format=h264");
-  try {
-    V4l2SourceSettings::from_config(config);
-    FAIL() << "no UsageError";
-  } catch (const UsageError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("input.v4l2.format"));
-    EXPECT_THAT(e.what(), HasSubstr("h264"));
-  }
+  const std::string message = usage_error([&] { V4l2SourceSettings::from_config(config); });
+  EXPECT_THAT(message, HasSubstr("input.v4l2.format"));
+  EXPECT_THAT(message, HasSubstr("h264"));
 }
 
 // ---- buffers ----

@@ -91,6 +91,16 @@ inline std::string device_error(const std::function<void()>& f) {
   return "(no DeviceError)";
 }
 
+// The message of the UsageError `f` throws.
+inline std::string usage_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "(no UsageError)";
+}
+
 struct Frame {
   cv::Mat bgr;
   FrameMeta meta;
