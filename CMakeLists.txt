@@ -9,6 +9,10 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(DOPPEL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DOPPEL_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(DOPPEL_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+# Compile options of the test programs only, after CMAKE_CXX_FLAGS (so they win), e.g. -O0 in the
+# asan preset: the test sources compile in about half the time there, and what the tests exercise
+# is in the libraries, which keep the preset's -O1.
+set(DOPPEL_TEST_COMPILE_OPTIONS "" CACHE STRING "Extra compile options of the test programs")
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 

@@ -1,15 +1,13 @@
 // The `doppel` subcommands. Each lives in <name>_command.cpp and registers itself on the root
 // CLI11 app; its callback does the work and reports failure by throwing doppel::Error (whose
-// code becomes the exit code) or, for a non-error exit status, doppel::apps::Exit.
+// code becomes the exit code) or, for a non-error exit status, doppel::apps::Exit (exit_codes.h).
 #pragma once
 
 #include <CLI/CLI.hpp>
 
-namespace doppel::apps {
+#include "apps/exit_codes.h"
 
-struct Exit {
-  int code;
-};
+namespace doppel::apps {
 
 void add_run_command(CLI::App& root);
 void add_probe_command(CLI::App& root);

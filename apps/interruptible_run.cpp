@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include "apps/commands.h"
+#include "apps/exit_codes.h"
 
 namespace doppel::apps {
 

@@ -43,6 +43,7 @@ function(doppel_tests folder tier)
 
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE doppel::${folder} doppel_testing GTest::gtest_main GTest::gmock ${T_LINK})
+  target_compile_options(${name} PRIVATE ${DOPPEL_TEST_COMPILE_OPTIONS})
   target_precompile_headers(${name} REUSE_FROM doppel_testing)
   if(T_DEPENDS)
     add_dependencies(${name} ${T_DEPENDS})

@@ -6,7 +6,9 @@ include(doppel_tests)
 add_library(doppel_testing STATIC testing_paths.cpp)
 target_include_directories(doppel_testing PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(doppel_testing PUBLIC doppel::core GTest::gtest GTest::gmock)
-# The test programs reuse this precompiled header (cmake/doppel_library.cmake says why).
+# The test programs reuse this precompiled header (cmake/doppel_library.cmake says why), so they
+# compile with its options, DOPPEL_TEST_COMPILE_OPTIONS included (cmake/doppel_tests.cmake).
+target_compile_options(doppel_testing PRIVATE ${DOPPEL_TEST_COMPILE_OPTIONS})
 target_precompile_headers(doppel_testing PRIVATE ${DOPPEL_PCH_HEADERS} <gtest/gtest.h> <gmock/gmock.h>)
 # On the source, not the target: the precompiled header below must not carry them.
 set_source_files_properties(testing_paths.cpp PROPERTIES COMPILE_DEFINITIONS
