@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <string>
+#include <string_view>
 
 #include "core/config.h"
 #include "stream/pipeline.h"
@@ -20,13 +21,24 @@ class InterruptibleRun {
   const std::atomic<bool>* cancel() const { return &cancel_; }
   // Runs the pipeline; a signal received before or during the run stops it.
   stream::RunResult run(stream::Pipeline& pipeline);
+  // A phase of the command a test can hold it in, so that a signal lands there for certain: when
+  // DOPPEL_HOLD_AT names `point`, says "doppel: held at POINT" on stderr and waits until a stop
+  // signal has been handled. `doppel run`'s points: `models` (before the body model loads),
+  // `target` (before the target loads), `flush` (the pipeline's on_input_end).
+  void hold(std::string_view point);
+  // Before the stream starts: throws Exit 130/143 if a stop signal has arrived (nothing was read,
+  // so there is nothing to finish).
+  void stop_if_interrupted() const;
   // Throws what the command must exit with: the error (saying how many frames were written),
   // BrokenPipe, or Exit 130/143 after a signal. Returns for a clean end of input.
   void finish(const stream::RunResult& result, const stream::RunStats& stats) const;
 
  private:
+  int exit_code() const;  // 143 after SIGTERM first, else 130
+
   const std::string on_interrupt_;
   std::atomic<bool> cancel_{false};
+  std::atomic<int> handled_{0};  // signals whose stop request has been made
   std::atomic<stream::Pipeline*> target_{nullptr};
   stream::SignalWatcher signals_;
 };

@@ -64,11 +64,21 @@ void run(const RunOptions& o) {
   options.trace_path = o.trace;
   options.max_frames = o.frames;
   auto sink = io::make_sink(o.output, config);
-  const StageModels models(config);
+  // A signal while the body model, the target or the detector's models load ends the command
+  // once that one is loaded (loading cannot be cut short); one during the flush lets the pipeline
+  // finish or abandon the frames in flight.
+  interruptible.hold("models");
+  const StageModels models(config, [&] {
+    interruptible.stop_if_interrupted();
+    interruptible.hold("target");
+  });
+  interruptible.stop_if_interrupted();
   RunHooks hooks;
   RetargetFigures figures(config.get_int("retarget.lookahead", 0, 100000));
   if (config.get_bool("run.retarget")) figures.observe(hooks);
   auto stages = run_stages(config, models, o.motion_out, info, hooks);
+  interruptible.stop_if_interrupted();
+  options.on_input_end = [&interruptible] { interruptible.hold("flush"); };
   if (!o.poses_out.empty()) {
     if (!config.get_bool("run.detect"))
       throw UsageError("--poses-out writes what Detect finds: it needs run.detect = true");

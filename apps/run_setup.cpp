@@ -45,8 +45,9 @@ void StageShortcuts::apply(Config& config) const {
   if (!layout.empty()) config.set("render.layout=" + layout);
 }
 
-StageModels::StageModels(const Config& config) {
+StageModels::StageModels(const Config& config, const std::function<void()>& before_target) {
   if (config.get_bool("run.fit")) body = &own_body_.emplace(body::BodyModel::load(body::BodyModel::default_dir()));
+  if (before_target) before_target();
   // Without the body model run_stages refuses run.render (it needs run.fit) with a clearer message.
   if (config.get_bool("run.render") && body) target = &own_target_.emplace(load_target(config, *body));
 }

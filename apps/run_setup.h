@@ -35,7 +35,9 @@ struct StageShortcuts {
 // caller that runs many pipelines. The stages made from them keep references: keep this alive
 // as long as they are.
 struct StageModels {
-  explicit StageModels(const Config& config);
+  // Loads what the config's stages need: the body model, then the target; `before_target` runs
+  // between the two (where a command may stop if it was interrupted).
+  explicit StageModels(const Config& config, const std::function<void()>& before_target = {});
   StageModels(const body::BodyModel& body, const TargetModel& target);
   StageModels(const StageModels&) = delete;
   StageModels& operator=(const StageModels&) = delete;

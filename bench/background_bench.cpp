@@ -1,4 +1,5 @@
-// Background model costs on one core: CleanPlate::update per frame with a person-sized mask
+// Background model costs on one core: what a frame pays, CleanPlate::update and replace_occluded
+// (the plate's medians are taken there, inside the actor's area), with a person-sized mask
 // (steady: the person sways in place, the never-seen region settles; walking: it moves 1 px a
 // frame, so the never-seen region changes and is refilled every frame), and the exemplar fill of
 // a person-sized hole at 720p.
@@ -50,11 +51,13 @@ void update_loop(benchmark::State& state, int step) {
     const Person p = person(frame.size(), x_of(f));
     plate.update(frame, p.mask, p.area);
   }
+  cv::Mat out = frame.clone();
   for (auto _ : state) {
     state.PauseTiming();
     const Person p = person(frame.size(), x_of(f++));
     state.ResumeTiming();
     plate.update(frame, p.mask, p.area);
+    plate.replace_occluded(out);
   }
   state.counters["never_seen_px"] = cv::countNonZero(plate.seen() == 0);
 }

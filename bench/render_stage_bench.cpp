@@ -150,10 +150,7 @@ void BM_RenderParts(benchmark::State& state) {
     const auto t0 = Clock::now();
     plate.update(stream.background, stream.masks[i], stream.areas[i]);
     cv::Mat frame = stream.background.clone();
-    if (const cv::Rect area = plate.occluded_area(); !area.empty()) {
-      cv::Mat inside = frame(area);
-      plate.plate()(area).copyTo(inside, plate.occluded()(area));
-    }
+    plate.replace_occluded(frame);
     const auto t1 = Clock::now();
     const CameraBody posed = pose_in_camera(model(), shaped, stream.poses[i], camera_from_body);
     const auto t2 = Clock::now();

@@ -14,6 +14,7 @@ namespace doppel::render {
 namespace {
 
 constexpr int kBandRows = 16;
+constexpr int kChunkColumns = 64;  // the width in which a band's medians go stale and are retaken
 
 std::string size_of(cv::Size s) { return std::to_string(s.width) + "×" + std::to_string(s.height); }
 std::string size_of(const cv::Mat& m) { return size_of(m.size()); }
@@ -81,19 +82,19 @@ void CleanPlate::update(const cv::Mat& frame_bgr, const cv::Mat& person_mask, cv
     plate_ = cv::Mat::zeros(frame_bgr.size(), CV_8UC3);
     fill_ = cv::Mat::zeros(frame_bgr.size(), CV_8UC3);
     wires_.assign(h, cv::Mat());
-    buffers_.assign(h, cv::Mat());
+    buffers_.resize(h);
+    for (cv::Mat& buffer : buffers_) buffer.create(kBandRows, frame_bgr.cols, CV_8UC3);
+    spare_.create(kBandRows, frame_bgr.cols, CV_8UC3);
+    band_hole_.create(kBandRows, frame_bgr.cols, CV_8UC1);
+    chunks_ = (frame_bgr.cols + kChunkColumns - 1) / kChunkColumns;
+    stale_.assign(static_cast<size_t>((frame_bgr.rows + kBandRows - 1) / kBandRows) * chunks_, 0);
   }
   occlusion(person_mask, mask_area);
 
-  const int rows = frame_bgr.rows;
-  const int band_count = (rows + kBandRows - 1) / kBandRows;
+  const int band_count = (frame_bgr.rows + kBandRows - 1) / kBandRows;
   for (int b = 0; b < band_count; ++b) {
     if (frames_ > 0 && b % options_.bands != frames_ % options_.bands) continue;
-    const int y0 = b * kBandRows, y1 = std::min(rows, y0 + kBandRows);
-    if (!sample_band(frame_bgr, y0, y1)) continue;
-    median_band(y0, y1);
-    cv::compare(seen_.rowRange(y0, y1), 0, hole_, cv::CMP_EQ);
-    fill_.rowRange(y0, y1).copyTo(plate_.rowRange(y0, y1), hole_);
+    sample_band(frame_bgr, b);
   }
   if (hole_changed_ && (frames_ == 0 || frames_ - last_refill_ >= options_.refill_interval)) {
     refill();
@@ -134,11 +135,11 @@ void CleanPlate::occlusion(const cv::Mat& person_mask, cv::Rect mask_area) {
 // slots (the last ones) still hold the initial values, alternating 255 and 0 and ending with 0:
 // as many below as above every sample, or one more below, so the ring's sorted element at
 // history / 2 is a middle sample of those taken, and no per-pixel count is needed.
-bool CleanPlate::sample_band(const cv::Mat& frame, int y0, int y1) {
+void CleanPlate::sample_band(const cv::Mat& frame, int band) {
   const auto h = static_cast<std::uint8_t>(options_.history);
-  bool any = false;
+  std::uint8_t* stale = &stale_[static_cast<size_t>(band) * chunks_];
   std::uint8_t* slots[32];
-  for (int y = y0; y < y1; ++y) {
+  for (int y = band * kBandRows; y < std::min(frame.rows, (band + 1) * kBandRows); ++y) {
     const std::uint8_t* in = frame.ptr<std::uint8_t>(y);
     const std::uint8_t* occ = occluded_.ptr<std::uint8_t>(y);
     std::uint8_t* next = next_.ptr<std::uint8_t>(y);
@@ -155,27 +156,68 @@ bool CleanPlate::sample_band(const cv::Mat& frame, int y0, int y1) {
         seen[x] = 255;
         hole_changed_ = true;
       }
-      any = true;
+      stale[x / kChunkColumns] = 1;
     }
   }
-  return any;
 }
 
-// The per-channel median of the band's rings, by the pruned sorting network run on whole rows of
-// bytes at once (OpenCV's vectorised min/max), reading the ring in place.
-void CleanPlate::median_band(int y0, int y1) {
-  for (int s = 0; s < options_.history; ++s) wires_[s] = ring_[s].rowRange(y0, y1);
+const cv::Mat& CleanPlate::plate(const cv::Rect& area) {
+  const cv::Rect inside = area & cv::Rect({}, plate_.size());
+  if (inside.empty()) return plate_;
+  const int c0 = inside.x / kChunkColumns, c1 = (inside.br().x - 1) / kChunkColumns;
+  for (int b = inside.y / kBandRows; b <= (inside.br().y - 1) / kBandRows; ++b) {
+    std::uint8_t* stale = &stale_[static_cast<size_t>(b) * chunks_];
+    // Each run of stale chunks in one pass of the network.
+    for (int c = c0; c <= c1;) {
+      if (!stale[c]) {
+        ++c;
+        continue;
+      }
+      const int first = c;
+      for (; c <= c1 && stale[c]; ++c) stale[c] = 0;
+      median(b * kBandRows, std::min(plate_.rows, (b + 1) * kBandRows), first * kChunkColumns,
+             std::min(plate_.cols, c * kChunkColumns));
+    }
+  }
+  return plate_;
+}
+
+void CleanPlate::replace_occluded(cv::Mat& frame) {
+  if (frame.type() != CV_8UC3 || frame.size() != plate_.size())
+    throw UsageError("clean plate: the frame to replace the actor in must be 8-bit BGR " + size_of(plate_) +
+                     " like the updates', not " +
+                     (frame.empty() ? std::string("empty") : cv::typeToString(frame.type()) + " " + size_of(frame)));
+  if (occluded_area_.empty()) return;
+  plate(occluded_area_);
+  cv::Mat inside = frame(occluded_area_);
+  plate_(occluded_area_).copyTo(inside, occluded_(occluded_area_));
+}
+
+// The per-channel median of the region's rings, by the pruned sorting network run on whole rows of
+// bytes at once (OpenCV's vectorised min/max), reading the ring in place; then the fill where the
+// pixel was never seen.
+void CleanPlate::median(int y0, int y1, int x0, int x1) {
+  const cv::Rect region(x0, y0, x1 - x0, y1 - y0), local({}, region.size());
+  for (int s = 0; s < options_.history; ++s) wires_[s] = ring_[s](region);
   for (std::size_t i = 0; i < network_.size(); ++i) {
     const auto [lo, hi] = network_[i];
-    if (need_[i] & 1) cv::min(wires_[lo], wires_[hi], need_[i] & 2 ? spare_ : buffers_[lo]);
+    // Outputs are views of the band-sized buffers, of the region's size: written in place.
+    if (need_[i] & 1) {
+      cv::Mat out = (need_[i] & 2 ? spare_ : buffers_[lo])(local);
+      cv::min(wires_[lo], wires_[hi], out);
+    }
     if (need_[i] & 2) {
-      cv::max(wires_[lo], wires_[hi], buffers_[hi]);
-      wires_[hi] = buffers_[hi];
+      cv::Mat out = buffers_[hi](local);
+      cv::max(wires_[lo], wires_[hi], out);
+      wires_[hi] = out;
     }
     if (need_[i] == 3) std::swap(buffers_[lo], spare_);
-    if (need_[i] & 1) wires_[lo] = buffers_[lo];
+    if (need_[i] & 1) wires_[lo] = buffers_[lo](local);
   }
-  wires_[options_.history / 2].copyTo(plate_.rowRange(y0, y1));
+  cv::Mat out = plate_(region), hole = band_hole_(local);
+  wires_[options_.history / 2].copyTo(out);
+  cv::compare(seen_(region), 0, hole, cv::CMP_EQ);
+  fill_(region).copyTo(out, hole);
 }
 
 // Fills the never-seen pixels from the seen ones around them, on a crop downscaled to
@@ -196,6 +238,7 @@ void CleanPlate::refill() {
                                                            : options_.inpaint_radius + 2;
   const int margin = static_cast<int>(std::ceil((context + 1) / scale));
   const cv::Rect roi = (box + cv::Point(-margin, -margin) + cv::Size(2 * margin, 2 * margin)) & cv::Rect({}, plate_.size());
+  plate(roi);  // the fill reads the seen pixels' medians
   cv::Mat image = plate_(roi), mask = hole_(roi);
   if (scale < 1) {
     const cv::Size small(std::max(1, int(roi.width * scale + 0.5)), std::max(1, int(roi.height * scale + 0.5)));

@@ -1,8 +1,8 @@
 // The background behind the source actor for a static camera (DESIGN §4 step 5): per pixel the
 // temporal median of its recent samples taken while nobody covered it, and an inpainted fill where
 // it was never seen. Kept incrementally: each frame samples and re-medians only its share of the
-// rows (CleanPlateOptions::bands), and the fill is redone only when the never-seen region changed,
-// on the crop around it.
+// rows (CleanPlateOptions::bands), takes the medians only where a frame asks for the plate, and
+// redoes the fill only when the never-seen region changed, on the crop around it.
 #pragma once
 
 #include <cstdint>
@@ -51,8 +51,15 @@ class CleanPlate {
 
   // The current plate, BGR 8-bit: the per-channel median of each pixel's samples (of an even
   // number of samples, one of the two middle values), the fill where it has none. Empty before the
-  // first update. Valid until the next update.
-  const cv::Mat& plate() const { return plate_; }
+  // first update. Valid until the next update. The medians are taken when asked for, where asked
+  // for (a frame needs them only where its actor is): plate() brings the whole plate up to date,
+  // plate(area) the pixels inside `area` (outside, it may hold older medians).
+  const cv::Mat& plate() { return plate(cv::Rect({}, plate_.size())); }
+  const cv::Mat& plate(const cv::Rect& area);
+  // Replaces the pixels the last update took as covered (occluded()) in `frame`, the frame given
+  // to that update or one of its size and type, by the plate; what a live frame shows where its
+  // actor was. Costs the medians of the covered area's stale pixels only.
+  void replace_occluded(cv::Mat& frame);
   // 8-bit, 255 where the pixel has samples, 0 where the plate is the fill.
   const cv::Mat& seen() const { return seen_; }
   // The pixels the last update took as covered (thresholded, dilated mask), 8-bit 255/0.
@@ -64,8 +71,8 @@ class CleanPlate {
 
  private:
   void occlusion(const cv::Mat& person_mask, cv::Rect mask_area);
-  bool sample_band(const cv::Mat& frame, int y0, int y1);
-  void median_band(int y0, int y1);
+  void sample_band(const cv::Mat& frame, int band);
+  void median(int y0, int y1, int x0, int x1);
   void refill();
 
   CleanPlateOptions options_;
@@ -73,13 +80,18 @@ class CleanPlate {
   std::vector<std::uint8_t> need_;            // per exchange: 1 = only min, 2 = only max, 3 = both
   std::vector<cv::Mat> ring_;                 // history × (rows × cols × 3), slot planes
   cv::Mat next_;                              // 8-bit: the slot the pixel's next sample goes in
+  // Per band and kChunkColumns-wide chunk of it (row-major): 1 where samples came after the
+  // chunk's plate pixels were last taken.
+  std::vector<std::uint8_t> stale_;
+  int chunks_ = 0;                            // per band
   cv::Mat seen_, occluded_, plate_, fill_;
   cv::Rect occluded_area_;
   cv::Mat person_, hole_;                     // scratch, kept to avoid a frame-sized allocation a frame
-  // The median network's wires over one band: headers onto the ring's rows until first written,
-  // then each wire's own buffer; `spare_` takes an exchange's min before it replaces the wire's.
+  // The median network's wires over one region of a band: views of the ring's rows until first
+  // written, then of each wire's own band-sized buffer; `spare_` takes an exchange's min before it
+  // replaces the wire's. `band_hole_` is the region's never-seen pixels.
   std::vector<cv::Mat> wires_, buffers_;
-  cv::Mat spare_;
+  cv::Mat spare_, band_hole_;
   int frames_ = 0;
   int last_refill_ = 0;
   bool hole_changed_ = false;

@@ -9,6 +9,15 @@
 #include "render/texture_baking.h"
 
 namespace doppel::render {
+namespace {
+
+// Whether `image` holds the only reference to its pixels, so that drawing on them changes no one
+// else's (the refcount is read atomically: another holder may be releasing its reference).
+bool sole_owner(const cv::Mat& image) {
+  return image.u != nullptr && __atomic_load_n(&image.u->refcount, __ATOMIC_ACQUIRE) == 1;
+}
+
+}  // namespace
 
 RenderStage::RenderStage(const body::BodyModel& model, const TargetModel& target, RenderStageOptions options)
     : model_(model),
@@ -30,23 +39,24 @@ VideoInfo RenderStage::open(const VideoInfo& in) {
 }
 
 cv::Mat RenderStage::background(const FramePacket& packet) {
+  // The result is drawn on the packet's own frame when nobody else holds it (the source's fresh
+  // frame: a copy of 6 MB a frame less at 1080p) and the side-by-side layout does not show it too.
+  const bool in_place = options_.layout == Layout::output && sole_owner(packet.image);
+  cv::Mat out = in_place ? packet.image : cv::Mat();
   switch (options_.background) {
-    case BackgroundMode::source: return packet.image.clone();
+    case BackgroundMode::source: return in_place ? out : packet.image.clone();
     case BackgroundMode::replacement: {
-      cv::Mat image = options_.replacement(packet.index), out;
-      cv::resize(image, out, packet.image.size(), 0, 0, cv::INTER_AREA);
-      return out;
+      cv::Mat resized;
+      cv::resize(options_.replacement(packet.index), resized, packet.image.size(), 0, 0, cv::INTER_AREA);
+      return resized;
     }
     case BackgroundMode::inpainted: break;
   }
   const bool person = packet.pose && packet.pose->present && !packet.pose->mask.empty();
   plate_->update(packet.image, person ? packet.pose->mask : cv::Mat(), person ? packet.pose->mask_area : cv::Rect());
   // Outside the actor's region the live frame is the truth; inside it, the plate.
-  cv::Mat out = packet.image.clone();
-  if (const cv::Rect area = plate_->occluded_area(); person && !area.empty()) {
-    cv::Mat inside = out(area);
-    plate_->plate()(area).copyTo(inside, plate_->occluded()(area));
-  }
+  if (!in_place) out = packet.image.clone();
+  plate_->replace_occluded(out);
   return out;
 }
 

@@ -223,6 +223,14 @@ void ViewTexturer::shade_area(const HitBuffer& hits, const body::Pose& pose, con
   }
 
   const float blend = static_cast<float>(options_.blend_sharpness);
+  // score ratio^γ: by multiplication for a small whole γ (the default 4), std::pow otherwise.
+  const int whole_blend = blend == std::floor(blend) && blend >= 0 && blend <= 8 ? static_cast<int>(blend) : -1;
+  auto blend_weight = [&](float ratio) {
+    if (whole_blend < 0) return std::pow(ratio, blend);
+    float product = 1;
+    for (int i = 0; i < whole_blend; ++i) product *= ratio;
+    return product;
+  };
   const float fallback = static_cast<float>(options_.fallback_score);
   auto texel_at = [&](int r, int c) {
     const int t = hits.triangle(r, c);
@@ -275,7 +283,7 @@ void ViewTexturer::shade_area(const HitBuffer& hits, const body::Pose& pose, con
         };
         colour = sample(best);
         if (second >= 0 && score[second] > 0) {
-          const float ratio = std::pow(score[second] / score[best], blend);
+          const float ratio = blend_weight(score[second] / score[best]);
           colour = (colour + sample(second) * ratio) * (1 / (1 + ratio));
         }
         from_median = std::clamp(1 - score[best] / fallback, 0.0f, 1.0f);

@@ -108,6 +108,7 @@ void Pipeline::run_source() {
         break;
       }
     }
+    if (!stop_reading_.load() && options_.on_input_end) options_.on_input_end();
   } catch (const Cancelled&) {
     // A stop request interrupted a blocking read: an ordinary end.
   } catch (const Error& e) {
@@ -208,6 +209,12 @@ RunResult Pipeline::run() {
 
   stats_->count_in(impl_->frames_in);
   for (const auto& [reason, count] : impl_->drops) stats_->drop(reason, count);
+  // Frames read and neither written nor dropped at the source were abandoned in flight: counted,
+  // so that frames in = out + dropped holds for an abandoned run too (an error's summary says why
+  // the rest is missing).
+  if (abort_.load() && !impl_->result.error) {
+    stats_->drop("abandoned", impl_->frames_in - stats_->frames_out() - impl_->drops["queue_full"]);
+  }
 
   // An abandoned run still closes its output so what was written is a valid file.
   try {

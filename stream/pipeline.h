@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -24,6 +25,10 @@ struct PipelineOptions {
   bool pace = false;
   std::string trace_path;  // Chrome trace-event JSON, if not empty
   int64_t max_frames = -1; // stop reading after this many frames (-1: the whole input)
+  // Called on the source's thread once the input has ended (its end, or max_frames) and before the
+  // end of the stream is passed on, so frames a lookahead holds are still in flight; not when a
+  // stop request or an error ended the reading. Where a test holds a run to signal its flush.
+  std::function<void()> on_input_end;
 };
 
 enum class StopMode { none, finish, abandon };

@@ -12,7 +12,7 @@ doppel_tests(apps integration LABELS threaded ${cli} SOURCES detect_cli_test.cpp
 # `doppel run` pipelines on short inputs: the only tests of the run command's stages wired together,
 # its signals, sinks and failures, so they also run under ASan.
 doppel_tests(apps e2e LABELS sanitize threaded ${cli} SOURCES cli_test.cpp fit_cli_test.cpp output_faults_test.cpp
-             render_run_cli_test.cpp retarget_run_cli_test.cpp)
+             render_run_cli_test.cpp retarget_run_cli_test.cpp signal_phases_test.cpp)
 doppel_tests(apps e2e LABELS threaded ${cli} SOURCES bench_latency_cli_test.cpp)
 # Whole real clips through Detect and Fit, five more photos, the small paper benchmark: the same
 # code as the tests above, over much more data. And inputs and outputs that are slow, not broken:

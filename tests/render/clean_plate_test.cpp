@@ -129,6 +129,32 @@ TEST(CleanPlate, AMaskOverAnAreaIsTheSameMaskOverTheWholeFrame) {
   EXPECT_EQ(cv::norm(part.seen(), whole.seen(), cv::NORM_INF), 0);
 }
 
+// The medians are taken only where a frame asks for the plate (its actor's area) and when their
+// chunk of a band got samples since: a frame whose actor is replaced that way is, pixel for pixel,
+// the frame with the whole plate, taken fresh every frame, in the actor's pixels. Noisy frames, so
+// that every sample moves the median; 200 px wide, so that a band has several chunks.
+TEST(CleanPlate, ThePlateTakenOnlyWhereTheActorIsIsTheWholePlate) {
+  const int w = 200, h = 120;
+  const cv::Mat truth = scene(w, h);
+  CleanPlate lazy, whole;
+  cv::RNG rng(7);
+  for (int f = 0; f < 48; ++f) {
+    cv::Mat noise(h, w, CV_16SC3), frame, mask = cv::Mat::zeros(h, w, CV_8UC1);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 6);
+    truth.convertTo(frame, CV_16SC3);
+    frame += noise;
+    frame.convertTo(frame, CV_8UC3);
+    occlude(frame, mask, {-30 + f * 5, 15 + f % 3, 30, 80});
+    lazy.update(frame, mask);
+    whole.update(frame, mask);
+    cv::Mat replaced = frame.clone(), expected = frame.clone();
+    lazy.replace_occluded(replaced);
+    whole.plate().copyTo(expected, whole.occluded());
+    ASSERT_EQ(cv::norm(replaced, expected, cv::NORM_INF), 0) << "frame " << f;
+  }
+  EXPECT_EQ(cv::norm(lazy.plate(), whole.plate(), cv::NORM_INF), 0);
+}
+
 TEST(CleanPlate, AFrameWithNobodyAddsSamplesEverywhere) {
   const int w = 64, h = 48;
   const cv::Mat truth = scene(w, h);
@@ -246,6 +272,13 @@ TEST(CleanPlate, BadFramesAndMasksAreUsageErrors) {
   cv::Mat grey;
   cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
   EXPECT_THAT(message(grey, {}), HasSubstr("BGR"));
+  cv::Mat small = scene(32, 48);
+  try {
+    plate.replace_occluded(small);
+    ADD_FAILURE() << "no error for a 32×48 frame";
+  } catch (const UsageError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("64×48 like the updates', not CV_8UC3 32×48"));
+  }
   CleanPlateOptions bad;
   bad.history = 0;
   EXPECT_THROW(CleanPlate{bad}, UsageError);

@@ -324,7 +324,7 @@ class SlowStage : public MapStage {
 // Runs a long input through a slow stage and requests `mode` when frame 20 is written.
 struct StoppedRun {
   RunResult result;
-  int64_t in = 0, out = 0;
+  int64_t in = 0, out = 0, abandoned = 0;
   std::vector<int64_t> numbers;
   int closes = 0;
 };
@@ -344,6 +344,7 @@ StoppedRun run_and_stop(StopMode mode, size_t capacity) {
   r.result = p.run();
   r.in = p.stats().frames_in();
   r.out = p.stats().frames_out();
+  if (auto it = p.stats().drops().find("abandoned"); it != p.stats().drops().end()) r.abandoned = it->second;
   r.numbers = out->numbers;
   r.closes = out->closes;
   return r;
@@ -354,6 +355,7 @@ TEST(Pipeline, FinishOnStopWritesEveryFrameThatWasRead) {
   EXPECT_EQ(r.result.reason, EndReason::interrupted);
   EXPECT_FALSE(r.result.error);
   EXPECT_EQ(r.in, r.out);
+  EXPECT_EQ(r.abandoned, 0);
   EXPECT_GT(r.out, 20);
   EXPECT_EQ(r.numbers, iota(r.out));
 }
@@ -361,7 +363,8 @@ TEST(Pipeline, FinishOnStopWritesEveryFrameThatWasRead) {
 TEST(Pipeline, AbandonOnStopDropsFramesInFlight) {
   StoppedRun r = run_and_stop(StopMode::abandon, 8);
   EXPECT_EQ(r.result.reason, EndReason::interrupted);
-  EXPECT_LT(r.out, r.in);  // the queued ones were dropped
+  EXPECT_LT(r.out, r.in);  // the queued ones were dropped, and counted
+  EXPECT_EQ(r.in, r.out + r.abandoned);
   EXPECT_LE(r.out, 22);
   EXPECT_GE(r.closes, 1);  // the output is still finished properly
 }
