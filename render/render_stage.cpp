@@ -1,5 +1,7 @@
 #include "render/render_stage.h"
 
+#include <utility>
+
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
@@ -71,7 +73,9 @@ void RenderStage::process(FramePacket& packet) {
       caster_.update(posed.vertices);
       caster_.cast(options_.camera, hits_);
       texturer_.shade_area(hits_, pose, options_.camera_from_body, packet.target_layer);
-      packet.target_depth = hits_.depth;
+      // The packet keeps this frame's depth: the next cast, if its box has the same size, would
+      // write into a buffer shared with it.
+      packet.target_depth = std::exchange(hits_.depth, cv::Mat());
       packet.target_area = hits_.area;
       if (!hits_.area.empty()) {
         cv::Mat inside = frame(hits_.area);
