@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "core/clock.h"
@@ -72,13 +73,25 @@ bool VideoFileSource::read(cv::Mat& bgr, FrameMeta& meta) {
   if (!first_.empty()) {
     bgr = std::move(first_);
     first_.release();
-  } else if (!capture_.read(bgr) || bgr.empty()) {
+  } else {
+    // A damaged frame fails the read in the middle of a file, and the reads after it go on: while
+    // the container announces more frames, each failed read is a frame lost (counted as corrupt).
     // FFmpeg ends quietly on a cut file; the container's frame count tells us it was cut.
-    if (info_.frame_count > 0 && index_ < info_.frame_count - 1) {
-      spdlog::warn("{}: ended at frame {} of the {} the container announces (truncated or damaged?)",
-                   path_, index_, info_.frame_count);
+    int64_t lost = 0;
+    while (!capture_.read(bgr) || bgr.empty()) {
+      if (info_.frame_count <= 0 || index_ + lost >= info_.frame_count - 1) {
+        if (info_.frame_count > 0 && index_ < info_.frame_count - 1)
+          spdlog::warn("{}: ended at frame {} of the {} the container announces (truncated or damaged?)", path_,
+                       index_, info_.frame_count);
+        return false;
+      }
+      ++lost;
     }
-    return false;
+    if (lost > 0)
+      spdlog::warn("{}: frame{} {}{} could not be decoded (damaged?); skipped", path_, lost > 1 ? "s" : "", index_,
+                   lost > 1 ? fmt::format(" to {}", index_ + lost - 1) : "");
+    meta.dropped_corrupt = lost;
+    index_ += lost;
   }
   if (bgr.channels() != 3) throw InputError(path_ + ": frame " + std::to_string(index_) + " is not colour");
   meta.pts = static_cast<double>(index_) / info_.fps.value();

@@ -1,9 +1,11 @@
 #include "io/open.h"
 
+#include <filesystem>
 #include <fstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <opencv2/videoio.hpp>
 
 #include "core/error.h"
 #include "io/video_file_source.h"
@@ -40,6 +42,41 @@ TEST(OpenSource, RealVideoFileReportsItsFormat) {
   FrameMeta meta;
   ASSERT_TRUE(src->read(m, meta));
   EXPECT_EQ(m.type(), CV_8UC3);
+}
+
+// 4 KiB in the middle of an mp4 overwritten: FFmpeg cannot decode the frame there, and the reads
+// after it go on. The frames it can decode all come out, the lost one is counted as corrupt, and
+// nothing is silently dropped (before, the input ended at the damaged frame: half the clip lost).
+TEST(VideoFileSource, ADamagedFrameInTheMiddleIsSkippedAndCountedNotTheEnd) {
+  testing::TempDir dir;
+  const std::string clip = (dir / "clip.mp4").string();
+  {
+    VideoFileSource vtest(testing::shared("data/real/vtest.avi").string());
+    cv::VideoWriter writer(clip, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 10,
+                           {vtest.info().width, vtest.info().height});
+    ASSERT_TRUE(writer.isOpened());
+    cv::Mat frame;
+    FrameMeta meta;
+    for (int i = 0; i < 40 && vtest.read(frame, meta); ++i) writer.write(frame);
+  }
+  {
+    std::fstream file(clip, std::ios::in | std::ios::out | std::ios::binary);
+    file.seekp(static_cast<std::streamoff>(std::filesystem::file_size(clip) / 2));
+    const std::string damage(4096, '\xff');
+    file.write(damage.data(), static_cast<std::streamsize>(damage.size()));
+  }
+  VideoFileSource damaged(clip);
+  ASSERT_EQ(damaged.info().frame_count, 40);
+  int64_t frames = 0, corrupt = 0;
+  cv::Mat frame;
+  FrameMeta meta;
+  while (damaged.read(frame, meta)) {
+    ++frames;
+    corrupt += meta.dropped_corrupt;
+  }
+  EXPECT_EQ(frames + corrupt, 40);
+  EXPECT_GE(corrupt, 1);
+  EXPECT_GE(frames, 36);
 }
 
 TEST(OpenSource, Y4mIsRecognisedByItsSignature) {
