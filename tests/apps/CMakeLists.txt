@@ -18,4 +18,5 @@ doppel_tests(apps e2e LABELS threaded ${cli} SOURCES bench_latency_cli_test.cpp)
 # code as the tests above, over much more data. And inputs and outputs that are slow, not broken:
 # seconds of waiting on code the tests above and the io tests' pipes already run under ASan.
 doppel_tests(apps e2e ${cli} SOURCES bench_paper_cli_test.cpp build_target_photos_test.cpp conservation_test.cpp
-             detect_whole_clip_test.cpp fit_whole_clip_test.cpp person_gap_test.cpp stall_faults_test.cpp)
+             detect_whole_clip_test.cpp fit_whole_clip_test.cpp person_gap_test.cpp stall_faults_test.cpp
+             unusual_poses_test.cpp)
