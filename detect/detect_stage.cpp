@@ -21,6 +21,11 @@ DetectStage::DetectStage(const DetectStageOptions& options) : tracker_(options.t
   if (options.smoothing) smoother_.emplace(*options.smoothing);
 }
 
+VideoInfo DetectStage::open(const VideoInfo& in) {
+  if (in.width > 0 && in.height > 0) tracker_.warm_up({in.width, in.height});
+  return in;
+}
+
 void DetectStage::process(FramePacket& packet) {
   PoseResult result = tracker_.process(packet.image);
   if (smoother_) smoother_->apply(result, packet.pts);

@@ -25,6 +25,9 @@ class DetectStage : public MapStage {
  public:
   explicit DetectStage(const DetectStageOptions& options);
   std::string name() const override { return "detect"; }
+  // Runs both models once on a blank frame of the stream's size: their first inference costs
+  // 100–150 ms more than the next ones, which a live stream would pay in dropped frames.
+  VideoInfo open(const VideoInfo& in) override;
   void process(FramePacket& packet) override;
 
  private:

@@ -34,6 +34,12 @@ PoseResult PoseTracker::landmarks(const cv::Mat& bgr, const RotatedRoi& roi) {
   return std::move(out.pose);
 }
 
+void PoseTracker::warm_up(cv::Size size) {
+  const cv::Mat black(size, CV_8UC3, cv::Scalar::all(0));
+  detector_.detect(black);
+  landmarker_.run(black, {{size.width / 2.0f, size.height / 2.0f}, static_cast<float>(std::min(size.width, size.height)), 0});
+}
+
 PoseResult PoseTracker::process(const cv::Mat& bgr) {
   if (bgr.empty() || bgr.type() != CV_8UC3)
     throw InputError("pose tracker needs a non-empty 8-bit BGR image");

@@ -44,6 +44,9 @@ class PoseTracker {
     last_roi_.reset();
   }
   bool tracking() const { return roi_.has_value(); }
+  // Runs the detector and the landmark model once on a black `size` frame, leaving the tracking
+  // state as it was: their first inference is much slower than the next ones.
+  void warm_up(cv::Size size);
 
  private:
   PoseResult landmarks(const cv::Mat& bgr, const RotatedRoi& roi);
