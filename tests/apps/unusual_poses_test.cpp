@@ -3,6 +3,7 @@
 // found on every frame with landmarks that turn with the image, and no frame fails.
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -49,36 +50,35 @@ Turned run_turned(cv::RotateFlags rotation, const fs::path& target, const TempDi
 
 cv::Point2d landmark(const nlohmann::json& pose, int i) { return {pose["landmarks"][i][0], pose["landmarks"][i][1]}; }
 
-TEST_F(RenderRunCli, AnUpsideDownDancerIsFoundOnEveryFrameAndNoFrameFails) {
+// The clip turned by `rotation` runs to its end, the dancer is found on every frame and none
+// fails; `where(nose, feet)` checks each frame's landmarks (feet: the ankles' midpoint).
+void expect_found_on_every_frame(cv::RotateFlags rotation, const fs::path& target,
+                                 const std::function<void(cv::Point2d nose, cv::Point2d feet)>& where) {
   TempDir dir;
-  const Turned t = run_turned(cv::ROTATE_180, target(), dir);
+  const Turned t = run_turned(rotation, target, dir);
   ASSERT_EQ(t.run.status, 0) << t.run.err;
   EXPECT_EQ(t.stats["frames_out"], kFrames);
   EXPECT_EQ(t.stats["frames_failed"], 0);
   ASSERT_EQ(t.poses.size(), static_cast<size_t>(kFrames));
   for (const auto& pose : t.poses) {
     ASSERT_TRUE(pose["present"].get<bool>()) << pose["frame"];
-    // Upside down: the nose is below the ankles in the image.
-    EXPECT_GT(landmark(pose, kNose).y, (landmark(pose, kLeftAnkle).y + landmark(pose, kRightAnkle).y) / 2 + 100)
-        << "frame " << pose["frame"];
+    SCOPED_TRACE("frame " + pose["frame"].dump());
+    where(landmark(pose, kNose), (landmark(pose, kLeftAnkle) + landmark(pose, kRightAnkle)) / 2);
   }
 }
 
+TEST_F(RenderRunCli, AnUpsideDownDancerIsFoundOnEveryFrameAndNoFrameFails) {
+  // Upside down: the nose is below the ankles in the image.
+  expect_found_on_every_frame(cv::ROTATE_180, target(),
+                              [](cv::Point2d nose, cv::Point2d feet) { EXPECT_GT(nose.y, feet.y + 100); });
+}
+
 TEST_F(RenderRunCli, ADancerLyingOnHisSideIsFoundOnEveryFrameAndNoFrameFails) {
-  TempDir dir;
-  const Turned t = run_turned(cv::ROTATE_90_CLOCKWISE, target(), dir);
-  ASSERT_EQ(t.run.status, 0) << t.run.err;
-  EXPECT_EQ(t.stats["frames_out"], kFrames);
-  EXPECT_EQ(t.stats["frames_failed"], 0);
-  ASSERT_EQ(t.poses.size(), static_cast<size_t>(kFrames));
-  for (const auto& pose : t.poses) {
-    ASSERT_TRUE(pose["present"].get<bool>()) << pose["frame"];
-    // Turned a quarter clockwise, the head is to the right of the feet and about level with them.
-    const cv::Point2d nose = landmark(pose, kNose),
-                      feet = (landmark(pose, kLeftAnkle) + landmark(pose, kRightAnkle)) / 2;
-    EXPECT_GT(nose.x, feet.x + 100) << "frame " << pose["frame"];
-    EXPECT_GT(std::abs(nose.x - feet.x), 2 * std::abs(nose.y - feet.y)) << "frame " << pose["frame"];
-  }
+  // Turned a quarter clockwise, the head is to the right of the feet and about level with them.
+  expect_found_on_every_frame(cv::ROTATE_90_CLOCKWISE, target(), [](cv::Point2d nose, cv::Point2d feet) {
+    EXPECT_GT(nose.x, feet.x + 100);
+    EXPECT_GT(std::abs(nose.x - feet.x), 2 * std::abs(nose.y - feet.y));
+  });
 }
 
 }  // namespace
