@@ -38,6 +38,7 @@ find_package(OnnxRuntime)
 
 add_subdirectory(core)
 add_subdirectory(io)
+add_subdirectory(batch)
 add_subdirectory(detect)
 add_subdirectory(body)
 add_subdirectory(solver)

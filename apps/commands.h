@@ -21,5 +21,6 @@ void add_bench_latency_command(CLI::App& root);
 void add_eval_command(CLI::App& root);
 void add_synth_command(CLI::App& root);
 void add_bench_paper_command(CLI::App& root);
+void add_batch_command(CLI::App& root);
 
 }  // namespace doppel::apps

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   doppel::apps::add_eval_command(app);
   doppel::apps::add_synth_command(app);
   doppel::apps::add_bench_paper_command(app);
+  doppel::apps::add_batch_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -10,10 +10,14 @@
 
 #include "apps/retarget_figures.h"
 #include "apps/run_setup.h"
+#include "apps/report_file.h"
 #include "apps/target_builder.h"
+#include "batch/job.h"
+#include "body/kinematics.h"
 #include "core/error.h"
 #include "eval/acceptance_window.h"
 #include "io/open.h"
+#include "io/target_file.h"
 #include "stream/pipeline.h"
 
 namespace doppel::apps {
@@ -165,17 +169,10 @@ const std::vector<PaperVariant>& paper_variants() {
   return variants;
 }
 
-eval::PaperTables run_paper_benchmark(const body::BodyModel& model, const Config& config,
-                                      const PaperBenchOptions& options,
-                                      const std::function<void(const std::string&)>& progress) {
-  std::vector<const PaperVariant*> variants;
-  for (const PaperVariant& v : paper_variants())
-    if (options.variants.empty() || std::find(options.variants.begin(), options.variants.end(), v.name) != options.variants.end())
-      variants.push_back(&v);
+PaperPlan plan_paper_benchmark(const PaperBenchOptions& options) {
   for (const std::string& name : options.variants)
     if (std::none_of(paper_variants().begin(), paper_variants().end(), [&](const PaperVariant& v) { return v.name == name; }))
       throw UsageError("--variant " + name + ": unknown (method, no_regularisation, no_constraints, no_view_selection)");
-
   const Benchmark benchmark = read_benchmark(options.data);
   const std::map<std::string, Clip>& clips = benchmark.clips;
   std::vector<const Clip*> pairs;
@@ -186,64 +183,141 @@ eval::PaperTables run_paper_benchmark(const body::BodyModel& model, const Config
   if (pairs.empty())
     throw InputError((options.data / "manifest.json").string() + ": no pair clips to score" +
                      (options.motions.empty() ? "" : " of the motions asked for"));
-  fs::create_directories(options.report / "targets");
-  fs::create_directories(options.report / "videos");
-
-  // One target per actor that is retargeted onto, from its turn-around clip.
-  std::map<std::string, TargetModel> targets;
+  PaperPlan plan;
   for (const Clip* pair : pairs) {
-    if (targets.count(pair->actor)) continue;
-    const Clip& turn = find_clip(clips, "turnaround_" + pair->actor, pair->name);
-    Config c = config;
-    c.set(fmt::format("camera.focal={}", turn.focal));
-    progress(fmt::format("target {}: building from {}", pair->actor, (turn.dir / "video.mkv").string()));
-    TargetBuildOptions build{{(turn.dir / "video.mkv").string()}, pair->actor, options.views, options.texture_size, true};
-    if (options.given_statures) build.stature = benchmark.statures.at(pair->actor);
-    TargetModel target = build_target_model(model, c, build, [&](const std::string& line) { progress("  " + line); });
-    write_target_model(options.report / "targets" / (pair->actor + ".doppel"), model, target);
-    progress(fmt::format("target {}: stature {:.3f} m (truth {:.3f} m)", pair->actor, target.stature,
-                         benchmark.statures.at(pair->actor)));
-    targets.emplace(pair->actor, std::move(target));
+    if (std::none_of(plan.targets.begin(), plan.targets.end(), [&](const auto& t) { return t.actor == pair->actor; })) {
+      const Clip& turn = find_clip(clips, "turnaround_" + pair->actor, pair->name);
+      plan.targets.push_back({pair->actor, turn.dir / "video.mkv", turn.focal, benchmark.statures.at(pair->actor)});
+    }
+    find_clip(clips, pair->motion + "_" + pair->source_actor, pair->name);
+    for (const PaperVariant& v : paper_variants())
+      if (options.variants.empty() ||
+          std::find(options.variants.begin(), options.variants.end(), v.name) != options.variants.end())
+        plan.runs.push_back({pair->name + "__" + v.name, pair->name, pair->motion, pair->source_actor, pair->actor, v.name});
   }
+  return plan;
+}
 
+fs::path paper_target_path(const PaperBenchOptions& options, const std::string& actor) {
+  return options.report / "targets" / (actor + ".doppel");
+}
+
+fs::path paper_run_path(const PaperBenchOptions& options, const PaperPlan::Run& run) {
+  return options.report / "runs" / (run.name + ".json");
+}
+
+void build_paper_target(const body::BodyModel& model, const Config& config, const PaperBenchOptions& options,
+                        const PaperPlan& plan, size_t t, const fs::path& out,
+                        const std::function<void(const std::string&)>& progress) {
+  const PaperPlan::Target& target = plan.targets.at(t);
+  Config c = config;
+  c.set(fmt::format("camera.focal={}", target.focal));
+  progress(fmt::format("target {}: building from {}", target.actor, target.turnaround.string()));
+  TargetBuildOptions build{{target.turnaround.string()}, target.actor, options.views, options.texture_size, true};
+  if (options.given_statures) build.stature = target.stature;
+  const TargetModel built = build_target_model(model, c, build, [&](const std::string& line) { progress("  " + line); });
+  fs::create_directories(out.parent_path());
+  write_target_model(out, model, built);
+  progress(fmt::format("target {}: stature {:.3f} m (truth {:.3f} m)", target.actor, built.stature, target.stature));
+}
+
+void run_paper_pair(const body::BodyModel& model, const Config& config, const PaperBenchOptions& options,
+                    const PaperPlan& plan, size_t r, const fs::path& out,
+                    const std::function<void(const std::string&)>& progress) {
+  const PaperPlan::Run& spec = plan.runs.at(r);
+  const Benchmark benchmark = read_benchmark(options.data);
+  const Clip& pair = find_clip(benchmark.clips, spec.pair, spec.name);
+  const Clip& source = find_clip(benchmark.clips, spec.motion + "_" + spec.source_actor, spec.name);
+  const fs::path target_path = paper_target_path(options, spec.target_actor);
+  if (!fs::exists(target_path))
+    throw InputError(target_path.string() + ": missing (the target of run " + spec.name + " is built first)");
+  const TargetModel target = io::read_target(target_path, static_cast<int>(model.mesh().vertices.size()),
+                                             body::kPoseSize, static_cast<int>(model.shapes().defaults().size()));
+  const auto start = std::chrono::steady_clock::now();
+  progress(fmt::format("run {}: {} onto {} ({}), {}", spec.name, source.name, spec.target_actor, spec.motion, spec.variant));
+  Config c = config;
+  const auto variant = std::find_if(paper_variants().begin(), paper_variants().end(),
+                                    [&](const PaperVariant& v) { return v.name == spec.variant; });
+  for (const std::string& o : variant->overrides) c.set(o);
+  if (options.given_statures) c.set(fmt::format("fit.stature={}", benchmark.statures.at(spec.source_actor)));
+  // The video is written under a hidden name and renamed once scored, so a run killed half way
+  // leaves no half video (and no figures: those are written last).
+  const fs::path video = options.report / "videos" / (spec.name + ".mkv");
+  const fs::path partial_video = batch::partial_path(video);
+  fs::create_directories(video.parent_path());
+  const RunOutcome outcome = run_pipeline(model, target, c, source, partial_video);
+  eval::PairRun run;
+  run.motion = spec.motion;
+  run.source_actor = spec.source_actor;
+  run.target_actor = spec.target_actor;
+  run.variant = spec.variant;
+  run.frames_in = outcome.frames_in;
+  run.frames_out = outcome.frames_out;
+  run.retarget = outcome.retarget;
+  const eval::VideoScoreReport whole = score(partial_video, pair, outcome.frames_out, false);
+  run.ssim = whole.ssim(), run.mse = whole.mse(), run.psnr = whole.psnr();
+  const eval::VideoScoreReport person = score(partial_video, pair, outcome.frames_out, true);
+  run.person_ssim = person.ssim(), run.person_mse = person.mse();
+  fs::rename(partial_video, video);
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  progress(fmt::format("  {} frames, constraints {:.2f} px direct → {:.2f} px retargeted, SSIM {:.3f}, MSE {:.1f}",
+                       run.frames_out, run.direct_px(), run.retarget_px(), run.ssim ? run.ssim->mean : 0.0,
+                       run.mse ? run.mse->mean : 0.0));
+  fs::create_directories(out.parent_path());
+  write_report(out.string(), run.to_json());
+}
+
+eval::PaperTables merge_paper_tables(const PaperBenchOptions& options, const PaperPlan& plan) {
   eval::PaperTables tables;
   tables.data = options.data.string();
   tables.statures = options.given_statures ? "given" : "estimated";
-  for (const auto& [actor, target] : targets)
-    tables.targets.push_back({actor, benchmark.statures.at(actor), target.stature});
-  for (const PaperVariant* v : variants) tables.variants.push_back(v->name);
-  int done = 0;
-  const int total = static_cast<int>(pairs.size() * variants.size());
-  for (const Clip* pair : pairs) {
-    const Clip& source = find_clip(clips, pair->motion + "_" + pair->source_actor, pair->name);
-    for (const PaperVariant* v : variants) {
-      const auto start = std::chrono::steady_clock::now();
-      progress(fmt::format("run {}/{}: {} onto {} ({}), {}", ++done, total, source.name, pair->actor, pair->motion, v->name));
-      Config c = config;
-      for (const std::string& o : v->overrides) c.set(o);
-      if (options.given_statures) c.set(fmt::format("fit.stature={}", benchmark.statures.at(pair->source_actor)));
-      const fs::path out = options.report / "videos" / (pair->name + "__" + v->name + ".mkv");
-      const RunOutcome outcome = run_pipeline(model, targets.at(pair->actor), c, source, out);
-      eval::PairRun run;
-      run.motion = pair->motion;
-      run.source_actor = pair->source_actor;
-      run.target_actor = pair->actor;
-      run.variant = v->name;
-      run.frames_in = outcome.frames_in;
-      run.frames_out = outcome.frames_out;
-      run.retarget = outcome.retarget;
-      const eval::VideoScoreReport whole = score(out, *pair, outcome.frames_out, false);
-      run.ssim = whole.ssim(), run.mse = whole.mse(), run.psnr = whole.psnr();
-      const eval::VideoScoreReport person = score(out, *pair, outcome.frames_out, true);
-      run.person_ssim = person.ssim(), run.person_mse = person.mse();
-      run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      progress(fmt::format("  {} frames, constraints {:.2f} px direct → {:.2f} px retargeted, SSIM {:.3f}, MSE {:.1f}",
-                           run.frames_out, run.direct_px(), run.retarget_px(), run.ssim ? run.ssim->mean : 0.0,
-                           run.mse ? run.mse->mean : 0.0));
-      tables.runs.push_back(std::move(run));
+  for (const PaperPlan::Target& t : plan.targets) {
+    const fs::path path = paper_target_path(options, t.actor);
+    if (!fs::exists(path)) throw InputError(path.string() + ": missing (target " + t.actor + " was not built)");
+    const fs::path manifest = path / "manifest.json";
+    std::ifstream in(manifest);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!in) throw InputError(manifest.string() + ": cannot be read (target " + t.actor + ")");
+    tables.targets.push_back({t.actor, t.stature, io::parse_target_manifest(text, manifest.string()).stature});
+  }
+  for (const PaperVariant& v : paper_variants())
+    if (std::any_of(plan.runs.begin(), plan.runs.end(), [&](const auto& r) { return r.variant == v.name; }))
+      tables.variants.push_back(v.name);
+  for (const PaperPlan::Run& r : plan.runs) {
+    const fs::path path = paper_run_path(options, r);
+    if (!fs::exists(path)) throw InputError(path.string() + ": missing (run " + r.name + " did not complete)");
+    try {
+      tables.runs.push_back(eval::PairRun::from_json(read_json(path)));
+    } catch (const json::exception& e) {
+      throw InputError(path.string() + ": not the figures of a run: " + e.what());
     }
   }
   return tables;
+}
+
+eval::PaperTables run_paper_benchmark(const body::BodyModel& model, const Config& config,
+                                      const PaperBenchOptions& options, bool resume,
+                                      const std::function<void(const std::string&)>& progress) {
+  const PaperPlan plan = plan_paper_benchmark(options);
+  // Through the same files as the Slurm tasks' (written under a hidden name, then renamed), so
+  // both give the same tables.
+  const auto complete = [&](const fs::path& path, const std::function<void(const fs::path&)>& make) {
+    if (resume && fs::exists(path)) return;
+    const fs::path partial = batch::partial_path(path);
+    fs::remove_all(partial);
+    make(partial);
+    fs::remove_all(path);
+    fs::rename(partial, path);
+  };
+  for (size_t t = 0; t < plan.targets.size(); ++t)
+    complete(paper_target_path(options, plan.targets[t].actor),
+             [&](const fs::path& out) { build_paper_target(model, config, options, plan, t, out, progress); });
+  for (size_t r = 0; r < plan.runs.size(); ++r) {
+    progress(fmt::format("run {}/{}", r + 1, plan.runs.size()));
+    complete(paper_run_path(options, plan.runs[r]),
+             [&](const fs::path& out) { run_paper_pair(model, config, options, plan, r, out, progress); });
+  }
+  return merge_paper_tables(options, plan);
 }
 
 }  // namespace doppel::apps

@@ -1,6 +1,7 @@
 #include "eval/paper_tables.h"
 
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -21,6 +22,15 @@ nlohmann::json summary_json(const std::optional<MetricSummary>& m) {
   const auto finite = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   return {{"mean", finite(m->mean)}, {"median", finite(m->median)}, {"min", finite(m->min)},
           {"max", finite(m->max)},   {"frames", m->count}};
+}
+
+// summary_json's inverse: a non-finite figure was written as null.
+std::optional<MetricSummary> summary_from_json(const nlohmann::json& j) {
+  if (j.is_null()) return std::nullopt;
+  const auto number = [&](const char* key) {
+    return j.at(key).is_null() ? std::numeric_limits<double>::quiet_NaN() : j.at(key).get<double>();
+  };
+  return MetricSummary{number("mean"), number("median"), number("min"), number("max"), j.at("frames").get<int64_t>()};
 }
 
 // Means over runs of what each has (a run without a score is left out of that column).
@@ -56,25 +66,44 @@ double PairRun::retarget_px() const {
   return constraint_samples() ? sum / constraint_samples() : 0;
 }
 
+nlohmann::json PairRun::to_json() const {
+  return {{"motion", motion},
+          {"source", source_actor},
+          {"target", target_actor},
+          {"variant", variant},
+          {"frames_in", frames_in},
+          {"frames_out", frames_out},
+          {"constraint_samples", constraint_samples()},
+          {"direct_px", direct_px()},
+          {"retarget_px", retarget_px()},
+          {"retarget", retarget.to_json()},
+          {"ssim", summary_json(ssim)},
+          {"mse", summary_json(mse)},
+          {"psnr", summary_json(psnr)},
+          {"person_ssim", summary_json(person_ssim)},
+          {"person_mse", summary_json(person_mse)},
+          {"seconds", seconds}};
+}
+
+PairRun PairRun::from_json(const nlohmann::json& j) {
+  PairRun r;
+  r.motion = j.at("motion").get<std::string>();
+  r.source_actor = j.at("source").get<std::string>();
+  r.target_actor = j.at("target").get<std::string>();
+  r.variant = j.at("variant").get<std::string>();
+  r.frames_in = j.at("frames_in").get<int64_t>();
+  r.frames_out = j.at("frames_out").get<int64_t>();
+  r.retarget = RetargetReport::from_json(j.at("retarget"));
+  r.ssim = summary_from_json(j.at("ssim")), r.mse = summary_from_json(j.at("mse"));
+  r.psnr = summary_from_json(j.at("psnr"));
+  r.person_ssim = summary_from_json(j.at("person_ssim")), r.person_mse = summary_from_json(j.at("person_mse"));
+  r.seconds = j.at("seconds").get<double>();
+  return r;
+}
+
 nlohmann::json PaperTables::to_json() const {
   nlohmann::json runs_json = nlohmann::json::array();
-  for (const PairRun& r : runs)
-    runs_json.push_back({{"motion", r.motion},
-                         {"source", r.source_actor},
-                         {"target", r.target_actor},
-                         {"variant", r.variant},
-                         {"frames_in", r.frames_in},
-                         {"frames_out", r.frames_out},
-                         {"constraint_samples", r.constraint_samples()},
-                         {"direct_px", r.direct_px()},
-                         {"retarget_px", r.retarget_px()},
-                         {"retarget", r.retarget.to_json()},
-                         {"ssim", summary_json(r.ssim)},
-                         {"mse", summary_json(r.mse)},
-                         {"psnr", summary_json(r.psnr)},
-                         {"person_ssim", summary_json(r.person_ssim)},
-                         {"person_mse", summary_json(r.person_mse)},
-                         {"seconds", r.seconds}});
+  for (const PairRun& r : runs) runs_json.push_back(r.to_json());
   nlohmann::json targets_json = nlohmann::json::array();
   for (const PaperTarget& t : targets)
     targets_json.push_back({{"actor", t.actor}, {"stature_true_m", t.stature_true}, {"stature_built_m", t.stature_built}});

@@ -33,6 +33,11 @@ struct PairRun {
   int constraint_samples() const;
   double direct_px() const;
   double retarget_px() const;
+
+  // One run as paper.json lists it, and back: a run scored by one process (a Slurm task) is
+  // merged into the tables by another. from_json throws nlohmann::json::exception on a bad file.
+  nlohmann::json to_json() const;
+  static PairRun from_json(const nlohmann::json& j);
 };
 
 struct PaperTarget {

@@ -1,5 +1,6 @@
 #include "eval/retarget_evaluation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -10,6 +11,11 @@
 namespace doppel::eval {
 
 namespace {
+
+size_t group_order(const std::string& name) {
+  const auto& names = solver::kConstraintGroupNames;
+  return static_cast<size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+}
 
 using solver::Constraint;
 using solver::ConstraintKind;
@@ -143,6 +149,39 @@ nlohmann::json RetargetReport::to_json() const {
           {"foot_drift_cm", {{"mean", foot_drift_cm}, {"max", foot_drift_cm_max}}},
           {"joint_change_cm", joint_change_cm},
           {"solve_ms_per_frame", {{"mean", solve_ms}, {"p50", solve_ms_p50}, {"p95", solve_ms_p95}, {"max", solve_ms_max}}}};
+}
+
+RetargetReport RetargetReport::from_json(const nlohmann::json& j) {
+  RetargetReport r;
+  r.frames = j.at("frames").get<int>();
+  r.gaps = j.at("gaps").get<int>();
+  r.lookahead = j.at("lookahead").get<int>();
+  for (const auto& [group, g] : j.at("constraints").items()) {
+    ConstraintErrors e;
+    e.group = group;
+    e.samples = g.at("samples").get<int>();
+    e.direct_cm = g.at("direct_cm").at("mean").get<double>(), e.direct_cm_max = g.at("direct_cm").at("max").get<double>();
+    e.retarget_cm = g.at("retarget_cm").at("mean").get<double>();
+    e.retarget_cm_max = g.at("retarget_cm").at("max").get<double>();
+    e.start_cm = g.at("start_cm").at("mean").get<double>(), e.start_px = g.at("start_px").at("mean").get<double>();
+    e.direct_px = g.at("direct_px").at("mean").get<double>(), e.direct_px_max = g.at("direct_px").at("max").get<double>();
+    e.retarget_px = g.at("retarget_px").at("mean").get<double>();
+    e.retarget_px_max = g.at("retarget_px").at("max").get<double>();
+    r.constraints.push_back(e);
+  }
+  // to_json keys the groups by name: put them back in the order the scorer reports them.
+  std::stable_sort(r.constraints.begin(), r.constraints.end(), [](const ConstraintErrors& a, const ConstraintErrors& b) {
+    return group_order(a.group) < group_order(b.group);
+  });
+  r.velocity_correlation = j.at("velocity_correlation").get<double>();
+  r.contacts = j.at("foot_contacts").get<int>();
+  r.foot_drift_cm = j.at("foot_drift_cm").at("mean").get<double>();
+  r.foot_drift_cm_max = j.at("foot_drift_cm").at("max").get<double>();
+  r.joint_change_cm = j.at("joint_change_cm").get<double>();
+  const nlohmann::json& solve = j.at("solve_ms_per_frame");
+  r.solve_ms = solve.at("mean").get<double>(), r.solve_ms_p50 = solve.at("p50").get<double>();
+  r.solve_ms_p95 = solve.at("p95").get<double>(), r.solve_ms_max = solve.at("max").get<double>();
+  return r;
 }
 
 std::string RetargetReport::constraint_summary() const {

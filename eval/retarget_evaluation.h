@@ -39,6 +39,7 @@ struct RetargetReport {
   double joint_change_cm = 0;              // mean joint displacement, retargeted vs direct
   double solve_ms = 0, solve_ms_p50 = 0, solve_ms_p95 = 0, solve_ms_max = 0;  // per frame
   nlohmann::json to_json() const;
+  static RetargetReport from_json(const nlohmann::json& j);  // to_json's layout; throws json::exception
   std::string summary() const;
   std::string constraint_summary() const;  // the constraint and foot lines of summary()
 };

@@ -15,6 +15,8 @@ debian_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libonnx-dev libprotobuf-dev protobuf-compiler
   ccache ffmpeg v4l-utils ca-certificates
+  # Slurm, for the tests of `--slurm` on a real one-node cluster (scripts/slurm-local.sh)
+  munge slurmctld slurmd slurm-client
 )
 # npm comes with the machine's Node.js; Debian's npm conflicts with that build, so it is
 # installed from Debian only where no npm exists at all.

@@ -21,6 +21,6 @@ foreach(group ${DOPPEL_TEST_TIERS} ${DOPPEL_TEST_EXTRA_LABELS})
 endforeach()
 
 # Each folder's CMakeLists.txt lists its test sources by tier (cmake/doppel_tests.cmake).
-foreach(folder core io detect body solver render eval stream apps)
+foreach(folder core io batch detect body solver render eval stream apps)
   add_subdirectory(${folder})
 endforeach()

@@ -35,6 +35,11 @@ TEST(BenchPaperCli, ABenchmarkFolderItCannotUseIsAClearError) {
          dir);
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("fastest"));
+  r = sh("PATH=/nonexistent $DOPPEL bench-paper -q --data " + quote((dir / "data").string()) + " --report " +
+             quote((dir / "report").string()) + " --slurm",
+         dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--slurm: sbatch is not on the PATH"));
 }
 
 }  // namespace

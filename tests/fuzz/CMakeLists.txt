@@ -16,7 +16,7 @@ foreach(src ${targets})
     set_tests_properties(${name}_corpus PROPERTIES LABELS "fuzz;unit")
     add_dependencies(tests_unit ${name})
   endif()
-  target_link_libraries(${name} PRIVATE doppel::io doppel::detect)
+  target_link_libraries(${name} PRIVATE doppel::io doppel::detect doppel::batch)
   # The shape parser needs the body model's shape space.
   if(name STREQUAL "shape_fuzz")
     target_link_libraries(${name} PRIVATE doppel::body)

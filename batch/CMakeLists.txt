@@ -1,0 +1,1 @@
+doppel_library(batch PUBLIC doppel::core)
