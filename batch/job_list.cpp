@@ -141,7 +141,8 @@ void check_jobs(const std::vector<RunJob>& jobs) {
       throw UsageError(job.where + ": " + e.what());
     }
     if (job.output.filename().empty() || job.output.filename().string()[0] == '.')
-      throw UsageError(job.where + ": output " + job.output.string() + ": not a file name");
+      throw UsageError(job.where + ": output " + job.output.string() +
+                       ": must name a file, not starting with '.' (the partial outputs are the hidden files)");
     const auto [it, fresh] = outputs.emplace(job.output, job.where);
     if (!fresh) throw UsageError(fmt::format("{} and {} both write {}", it->second, job.where, job.output.string()));
   }

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "batch/process.h"
 #include "core/error.h"
@@ -108,6 +109,7 @@ Report run_slurm(const Plan& plan, const RunOptions& options, const SlurmOptions
   std::string after;
   for (size_t k = 0; k < plan.steps.size(); ++k) {
     if (todo[k].empty()) continue;
+    const bool after_another = !after.empty();
     try {
       ids[k] = submit(plan, plan.steps[k], todo[k], slurm, after);
     } catch (const Error&) {
@@ -119,9 +121,14 @@ Report run_slurm(const Plan& plan, const RunOptions& options, const SlurmOptions
     if (progress)
       progress(fmt::format("step {}: {} job{} submitted as Slurm job {}{}", plan.steps[k].name, todo[k].size(),
                            todo[k].size() == 1 ? "" : "s", ids[k],
-                           k > 0 && ids[k] != ids[0] ? " (after the step before)" : ""));
+                           after_another ? " (after the step before)" : ""));
   }
 
+  std::vector<std::string> submitted;
+  for (const std::string& id : ids)
+    if (!id.empty()) submitted.push_back(id);
+  if (progress && !submitted.empty())
+    progress(fmt::format("the tasks run on without this command; `scancel {}` stops them", fmt::join(submitted, " ")));
   Progress shown(plan, progress);
   // A task that squeue no longer lists and that has no exit record yet is given a few polls for
   // the record to appear (a shared filesystem may show it late) before scontrol's state decides.

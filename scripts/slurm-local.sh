@@ -27,16 +27,20 @@ socket="$socket_dir/munge.socket"
 log() { printf 'slurm-local: %s\n' "$*" >&2; }
 die() { log "$*"; exit 1; }
 
-stop_pid_file() {
-  local file="$1" pid
-  [[ -f $file ]] || return 0
-  pid="$(cat "$file" 2>/dev/null || true)"
-  if [[ -n $pid ]] && kill -0 "$pid" 2>/dev/null; then
-    kill "$pid" 2>/dev/null || true
-    for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
-    kill -9 "$pid" 2>/dev/null || true
-  fi
-  rm -f "$file"
+# SIGTERM to every daemon at once (each takes about 2 s to end), then SIGKILL to any left after 5 s.
+stop_daemons() {
+  local pids=() file pid
+  for file in "$@"; do
+    pid="$(cat "$file" 2>/dev/null || true)"
+    [[ -n $pid ]] && kill "$pid" 2>/dev/null && pids+=("$pid")
+  done
+  for _ in $(seq 50); do
+    local alive=0
+    for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && alive=1; done
+    ((alive)) || break
+    sleep 0.1
+  done
+  for pid in "${pids[@]}"; do kill -9 "$pid" 2>/dev/null || true; done
 }
 
 stop() {
@@ -44,9 +48,7 @@ stop() {
   if [[ -f $SLURM_CONF ]] && command -v scancel >/dev/null; then
     timeout 10 scancel --user="$(id -un)" 2>/dev/null || true
   fi
-  stop_pid_file "$dir/slurmd.pid"
-  stop_pid_file "$dir/slurmctld.pid"
-  stop_pid_file "$dir/munge/munged.pid"
+  stop_daemons "$dir/slurmd.pid" "$dir/slurmctld.pid" "$dir/munge/munged.pid"
   rm -rf "$dir" "$socket_dir"
   log "stopped"
 }

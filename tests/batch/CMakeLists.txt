@@ -1,3 +1,4 @@
-# The batch runners start real processes (bash and the task scripts); the Slurm runner with the
-# real daemons is tested end to end (tests/apps/slurm_*).
-doppel_tests(batch integration SOURCES local_runner_test.cpp task_script_test.cpp)
+# The batch runners start real processes (bash, the task scripts) and, for the Slurm runner, a real
+# one-node Slurm (tests/slurm_cluster.h); the jobs are small shell commands, so this runs under
+# ASan too. The doppel commands on Slurm: tests/apps/slurm_test.cpp.
+doppel_tests(batch integration SOURCES local_runner_test.cpp slurm_runner_test.cpp task_script_test.cpp)
