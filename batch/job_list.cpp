@@ -2,6 +2,7 @@
 
 #include <glob.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -49,10 +50,12 @@ std::vector<std::string> sets_key(const toml::table& t, const std::string& where
 }
 
 void only_keys(const toml::table& t, std::initializer_list<const char*> keys, const std::string& where) {
-  for (const auto& [key, value] : t)
-    if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return key.str() == k; }))
-      throw InputError(fmt::format("{}: unknown key '{}' (known: {})", where, key.str(),
+  for (const auto& entry : t) {
+    const std::string_view key = entry.first.str();
+    if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return key == k; }))
+      throw InputError(fmt::format("{}: unknown key '{}' (known: {})", where, key,
                                    fmt::join(std::vector<std::string>(keys.begin(), keys.end()), ", ")));
+  }
 }
 
 }  // namespace
