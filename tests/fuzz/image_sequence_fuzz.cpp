@@ -2,8 +2,6 @@
 // sequence: a spec either is refused with an InputError naming it or lists existing image files
 // in natural order; the PNG sequence sink's file names for a spec are distinct per frame; and
 // natural_less is a strict weak order on the pieces of the input.
-#include <unistd.h>
-
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -17,14 +15,16 @@
 
 #include "core/error.h"
 #include "io/image_sequence.h"
+#include "scratch.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
 const fs::path& scratch() {
+  static const doppel::fuzz::Scratch scratch("sequence_fuzz");
   static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / fmt::format("doppel_sequence_fuzz_{}", getpid());
+    const fs::path& d = scratch.path();
     fs::create_directories(d / "frames");
     const cv::Mat pixel(2, 2, CV_8UC3, cv::Scalar(10, 20, 30));
     for (int i : {1, 2, 3, 10}) cv::imwrite((d / "frames" / fmt::format("{:03d}.png", i)).string(), pixel);

@@ -2,8 +2,6 @@
 // file and as an inline `name=value,...` list. Each either is refused (UsageError for a bad name
 // or value, InputError for a file that is not TOML) or gives a shape inside every parameter's
 // range, which written back as an inline list reads back to the same shape.
-#include <unistd.h>
-
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -16,6 +14,7 @@
 #include "body/body_model.h"
 #include "body/shape_spec.h"
 #include "core/error.h"
+#include "scratch.h"
 
 namespace {
 
@@ -48,8 +47,8 @@ void parse(const std::string& spec) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);
-  static const std::string file =
-      (std::filesystem::temp_directory_path() / fmt::format("doppel_shape_fuzz_{}.toml", getpid())).string();
+  static const doppel::fuzz::Scratch scratch("shape_fuzz", ".toml");
+  const std::string file = scratch.path().string();
   {
     std::ofstream out(file, std::ios::binary | std::ios::trunc);
     out << bytes;

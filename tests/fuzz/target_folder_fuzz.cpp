@@ -4,8 +4,6 @@
 // manifest.json to the truth (the checksum gate itself is target_manifest_fuzz's and the
 // io tests'). read_target must either throw InputError or give a model that keeps the manifest's
 // promises: the listed vertex count, every vertex finite, images of their stated sizes.
-#include <unistd.h>
-
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -21,6 +19,7 @@
 
 #include "core/error.h"
 #include "io/target_file.h"
+#include "scratch.h"
 
 namespace fs = std::filesystem;
 
@@ -89,7 +88,8 @@ void check(const doppel::TargetModel& t, const doppel::io::TargetManifest& m) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const fs::path dir = fs::temp_directory_path() / fmt::format("doppel_target_fuzz_{}", getpid()) / "t.doppel";
+  static const doppel::fuzz::Scratch scratch("target_fuzz");
+  static const fs::path dir = scratch.path() / "t.doppel";
   std::error_code ec;
   fs::remove_all(dir, ec);
   fs::create_directories(dir);
