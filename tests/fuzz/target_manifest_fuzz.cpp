@@ -12,9 +12,17 @@
 
 namespace {
 
+// Relative and '/'-separated, with no empty, "." or ".." part: no way out of the folder. Two dots
+// inside a part ("00_image..png") are a file name.
 bool inside(std::string_view name) {
-  return !name.empty() && name.front() != '/' && name.find("..") == name.npos && name.find('\\') == name.npos &&
-         name.find("//") == name.npos && name.back() != '/' && name != "manifest.json";
+  if (name.empty() || name == "manifest.json" || name.find('\\') != name.npos) return false;
+  for (size_t start = 0;;) {
+    const size_t slash = name.find('/', start);
+    const std::string_view part = name.substr(start, slash == name.npos ? name.npos : slash - start);
+    if (part.empty() || part == "." || part == "..") return false;
+    if (slash == name.npos) return true;
+    start = slash + 1;
+  }
 }
 
 }  // namespace
