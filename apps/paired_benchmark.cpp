@@ -274,11 +274,7 @@ eval::PaperTables merge_paper_tables(const PaperBenchOptions& options, const Pap
   for (const PaperPlan::Target& t : plan.targets) {
     const fs::path path = paper_target_path(options, t.actor);
     if (!fs::exists(path)) throw InputError(path.string() + ": missing (target " + t.actor + " was not built)");
-    const fs::path manifest = path / "manifest.json";
-    std::ifstream in(manifest);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (!in) throw InputError(manifest.string() + ": cannot be read (target " + t.actor + ")");
-    tables.targets.push_back({t.actor, t.stature, io::parse_target_manifest(text, manifest.string()).stature});
+    tables.targets.push_back({t.actor, t.stature, io::read_target_manifest(path).stature});
   }
   for (const PaperVariant& v : paper_variants())
     if (std::any_of(plan.runs.begin(), plan.runs.end(), [&](const auto& r) { return r.variant == v.name; }))

@@ -22,8 +22,9 @@ void write_task_script(const Plan& plan, const Step& step) {
     const Job& job = step.jobs[i];
     std::string command;
     for (const std::string& arg : job.command) command += " " + shell_quote(arg);
-    jobs += fmt::format("  {}) name={}; out={}; part={}; cmd=({});;\n", i, shell_quote(job.name),
-                        shell_quote(job.output.string()), shell_quote(job.partial.string()), command.substr(1));
+    jobs += fmt::format("  {}) name={}; out={}; part={}; record={}; cmd=({});;\n", i, shell_quote(job.name),
+                        shell_quote(job.output.string()), shell_quote(job.partial.string()),
+                        shell_quote(exit_record_path(plan, step, i).string()), command.substr(1));
   }
   const fs::path path = script_path(plan, step);
   std::ofstream out(path);
@@ -36,7 +37,6 @@ task="${{SLURM_ARRAY_TASK_ID:?this script runs as a task of a job array}}"
 case "$task" in
 {jobs}  *) echo "doppel batch: step {step} has no job $task" >&2; exit 2;;
 esac
-record={exits}/{step}-"$task"
 rm -f -- "$record" "$record.tmp"
 rm -rf -- "$part"
 echo "doppel batch: job $task ($name) on $(hostname) at $(date -Is)" >&2
@@ -57,8 +57,7 @@ echo "doppel batch: job $task ($name) ended with exit code $rc at $(date -Is)" >
 printf '%d\n' "$rc" > "$record.tmp" && mv -f -- "$record.tmp" "$record"
 exit "$rc"
 )SH",
-                     fmt::arg("step", step.name), fmt::arg("n", step.jobs.size()), fmt::arg("jobs", jobs),
-                     fmt::arg("exits", shell_quote((plan.state / "exit").string())));
+                     fmt::arg("step", step.name), fmt::arg("n", step.jobs.size()), fmt::arg("jobs", jobs));
   out.close();
   if (!out) throw OutputError(path.string() + ": cannot be written");
   fs::permissions(path, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add);

@@ -446,7 +446,7 @@ TargetManifest parse_target_manifest(std::string_view text, const std::string& w
   return m;
 }
 
-TargetModel read_target(const fs::path& path, int expected_vertices, int expected_pose_size, int expected_shape_size) {
+TargetManifest read_target_manifest(const fs::path& path) {
   std::error_code ec;
   const auto status = fs::status(path, ec);
   if (!fs::exists(status)) throw InputError(path.string() + ": no such target");
@@ -458,9 +458,13 @@ TargetModel read_target(const fs::path& path, int expected_vertices, int expecte
   const uintmax_t manifest_size = fs::file_size(manifest_path, ec);
   if (ec || manifest_size > kMaxManifestBytes) throw InputError(manifest_path.string() + ": unreadable or too large");
   const std::vector<unsigned char> text = read_bytes(manifest_path, static_cast<size_t>(manifest_size));
-  const std::string where = manifest_path.string();
-  const TargetManifest m =
-      parse_target_manifest(std::string_view(reinterpret_cast<const char*>(text.data()), text.size()), where);
+  return parse_target_manifest(std::string_view(reinterpret_cast<const char*>(text.data()), text.size()),
+                               manifest_path.string());
+}
+
+TargetModel read_target(const fs::path& path, int expected_vertices, int expected_pose_size, int expected_shape_size) {
+  const std::string where = (path / kManifest).string();
+  const TargetManifest m = read_target_manifest(path);
 
   if (expected_vertices > 0 && m.vertex_count != expected_vertices)
     throw InputError(

@@ -87,6 +87,10 @@ struct TargetManifest {
 // either parses into a manifest keeping the promises above or throws InputError.
 TargetManifest parse_target_manifest(std::string_view text, const std::string& where);
 
+// A target folder's manifest.json, read and parsed (no other file opened). Throws InputError
+// naming the folder or file, as read_target does.
+TargetManifest read_target_manifest(const std::filesystem::path& path);
+
 // 64-bit FNV-1a, the manifest's checksum.
 uint64_t fnv1a64(const void* data, size_t size, uint64_t hash = 0xcbf29ce484222325ull);
 
