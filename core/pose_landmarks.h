@@ -22,8 +22,8 @@ struct PoseLandmarks {
   std::array<PoseLandmark, pose_landmark_count> landmarks{};
   // Metres, origin at the hip centre, camera axes (x right, y down, z away from the camera).
   std::array<cv::Point3f, pose_landmark_count> world{};
-  // The person's probability (CV_8U, 255 = certain) over `mask_area`, the part of the image the
-  // landmark model saw; zero everywhere else. Empty when no one is in view.
+  // The person's probability (CV_8U, 255 = certain) over `mask_area`, the part of what the
+  // landmark model saw where it is not zero; zero everywhere else. Empty when no one is in view.
   cv::Mat mask;
   cv::Rect mask_area;
 

@@ -1,5 +1,6 @@
 #include "detect/pose_landmarker.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -56,6 +57,27 @@ void refine_from_heatmap(std::vector<float>& lm, const std::vector<float>& heatm
   }
 }
 
+// The image pixels a warp of `crop` by `to_image` (crop pixel → image pixel) can make non-zero:
+// those whose source point falls within a pixel of the crop's non-zero box, the reach of
+// bilinear interpolation, plus a pixel for the warp's fixed-point rounding. The person covers
+// about 40 % of the region's square, so the mask is warped over that share of it only.
+cv::Rect mask_area(const cv::Mat1b& crop, const cv::Matx23f& to_image) {
+  const cv::Rect nonzero = cv::boundingRect(crop);
+  if (nonzero.empty()) return {};
+  std::vector<cv::Point2f> corners;
+  for (const float x : {nonzero.x - 1.0f, static_cast<float>(nonzero.br().x)})
+    for (const float y : {nonzero.y - 1.0f, static_cast<float>(nonzero.br().y)})
+      corners.push_back(to_image * cv::Vec3f(x, y, 1));
+  float lo_x = corners[0].x, hi_x = lo_x, lo_y = corners[0].y, hi_y = lo_y;
+  for (const cv::Point2f& c : corners) {
+    lo_x = std::min(lo_x, c.x), hi_x = std::max(hi_x, c.x);
+    lo_y = std::min(lo_y, c.y), hi_y = std::max(hi_y, c.y);
+  }
+  const int x0 = static_cast<int>(std::floor(lo_x)) - 1, y0 = static_cast<int>(std::floor(lo_y)) - 1;
+  const int x1 = static_cast<int>(std::ceil(hi_x)) + 2, y1 = static_cast<int>(std::ceil(hi_y)) + 2;
+  return {x0, y0, x1 - x0, y1 - y0};
+}
+
 }  // namespace
 
 PoseLandmarker::PoseLandmarker(Backend backend, const std::filesystem::path& models, int threads,
@@ -107,8 +129,7 @@ LandmarkOutput PoseLandmarker::run(const cv::Mat& bgr, const RotatedRoi& roi) {
   cv::exp(-logits, probability_);
   probability_ = 1.0 / (1.0 + probability_);
   probability_.convertTo(probability8_, CV_8U, 255.0);
-  // Only the region's bounding box can be non-zero: the mask covers just that part of the frame.
-  pose.mask_area = roi_bounds(roi) & cv::Rect({}, bgr.size());
+  pose.mask_area = mask_area(probability8_, to_image) & roi_bounds(roi) & cv::Rect({}, bgr.size());
   if (!pose.mask_area.empty()) {
     cv::Matx23f to_area = to_image;
     to_area(0, 2) -= float(pose.mask_area.x);

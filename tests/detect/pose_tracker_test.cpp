@@ -16,6 +16,7 @@
 
 #include "core/error.h"
 #include "detect/model_files.h"
+#include "detect/pose_roi.h"
 #include "detect/pose_tracker.h"
 #include "testing.h"
 
@@ -74,6 +75,9 @@ void expect_one_plausible_person(const cv::Mat& bgr, const PoseResult& r) {
   const cv::Mat full = r.full_mask(bgr.size());
   EXPECT_GT(full.at<uchar>(cv::Point(torso)), 128);
   EXPECT_EQ(cv::countNonZero(full), cv::countNonZero(r.mask));
+  // The area is where the mask is not zero, less than the region the model saw (the person
+  // fills about 40 % of its square).
+  EXPECT_LT(r.mask_area.area(), roi_bounds(r.roi).area());
 }
 
 TEST(PoseTrackerOptions, ReadsTheDetectSectionOfTheConfig) {
