@@ -36,8 +36,11 @@ PoseResult PoseTracker::landmarks(const cv::Mat& bgr, const RotatedRoi& roi) {
 
 void PoseTracker::warm_up(cv::Size size) {
   const cv::Mat black(size, CV_8UC3, cv::Scalar::all(0));
-  detector_.detect(black);
-  landmarker_.run(black, {{size.width / 2.0f, size.height / 2.0f}, static_cast<float>(std::min(size.width, size.height)), 0});
+  const RotatedRoi centre{{size.width / 2.0f, size.height / 2.0f}, static_cast<float>(std::min(size.width, size.height)), 0};
+  for (int run = 0; run < 2; ++run) {
+    detector_.detect(black);
+    landmarker_.run(black, centre);
+  }
 }
 
 PoseResult PoseTracker::process(const cv::Mat& bgr) {

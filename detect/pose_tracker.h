@@ -44,8 +44,9 @@ class PoseTracker {
     last_roi_.reset();
   }
   bool tracking() const { return roi_.has_value(); }
-  // Runs the detector and the landmark model once on a black `size` frame, leaving the tracking
-  // state as it was: their first inference is much slower than the next ones.
+  // Runs the detector and the landmark model twice each on a black `size` frame, leaving the
+  // tracking state as it was: onnxruntime's first two runs of a model are the slow ones (the full
+  // landmark model: 48 and 58 ms, then 11 ms, at 1080p on the 2-core machine).
   void warm_up(cv::Size size);
 
  private:

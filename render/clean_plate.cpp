@@ -56,6 +56,34 @@ CleanPlate::CleanPlate(CleanPlateOptions options) : options_(options) {
   median_network(options_.history, network_, need_);
 }
 
+void CleanPlate::prepare(cv::Size size) {
+  if (size.width < 1 || size.height < 1)
+    throw UsageError("clean plate: frames of " + size_of(size) + " pixels cannot be sampled");
+  if (!plate_.empty()) {
+    if (size != plate_.size())
+      throw UsageError("clean plate: prepared for frames of " + size_of(plate_) + ", not " + size_of(size));
+    return;
+  }
+  const int h = options_.history;
+  ring_.resize(h);
+  for (int s = 0; s < h; ++s)  // …, 255, 0, 255, 0 ending with 0 in the last slot: see sample_band
+    ring_[s] = cv::Mat(size.height, size.width, CV_8UC3, cv::Scalar::all((h - 1 - s) % 2 ? 255 : 0));
+  next_ = cv::Mat::zeros(size, CV_8UC1);
+  seen_ = cv::Mat::zeros(size, CV_8UC1);
+  plate_ = cv::Mat::zeros(size, CV_8UC3);
+  fill_ = cv::Mat::zeros(size, CV_8UC3);
+  wires_.assign(h, cv::Mat());
+  buffers_.resize(h);
+  for (cv::Mat& buffer : buffers_) buffer.create(kBandRows, size.width, CV_8UC3);
+  spare_.create(kBandRows, size.width, CV_8UC3);
+  band_hole_.create(kBandRows, size.width, CV_8UC1);
+  chunks_ = (size.width + kChunkColumns - 1) / kChunkColumns;
+  stale_.assign(static_cast<size_t>((size.height + kBandRows - 1) / kBandRows) * chunks_, 0);
+  occluded_ = cv::Mat::zeros(size, CV_8UC1);
+  person_ = cv::Mat::zeros(size, CV_8UC1);
+  hole_.create(size, CV_8UC1);
+}
+
 void CleanPlate::update(const cv::Mat& frame_bgr, const cv::Mat& person_mask, cv::Rect mask_area) {
   if (frame_bgr.empty() || frame_bgr.type() != CV_8UC3)
     throw UsageError("clean plate: frame " + std::to_string(frames_) + " must be 8-bit BGR, not " +
@@ -72,23 +100,7 @@ void CleanPlate::update(const cv::Mat& frame_bgr, const cv::Mat& person_mask, cv
                      cv::typeToString(person_mask.type()) + " " + size_of(person_mask) + " at " +
                      std::to_string(mask_area.x) + "," + std::to_string(mask_area.y));
 
-  if (plate_.empty()) {
-    const int h = options_.history;
-    ring_.resize(h);
-    for (int s = 0; s < h; ++s)  // …, 255, 0, 255, 0 ending with 0 in the last slot: see sample_band
-      ring_[s] = cv::Mat(frame_bgr.rows, frame_bgr.cols, CV_8UC3, cv::Scalar::all((h - 1 - s) % 2 ? 255 : 0));
-    next_ = cv::Mat::zeros(frame_bgr.size(), CV_8UC1);
-    seen_ = cv::Mat::zeros(frame_bgr.size(), CV_8UC1);
-    plate_ = cv::Mat::zeros(frame_bgr.size(), CV_8UC3);
-    fill_ = cv::Mat::zeros(frame_bgr.size(), CV_8UC3);
-    wires_.assign(h, cv::Mat());
-    buffers_.resize(h);
-    for (cv::Mat& buffer : buffers_) buffer.create(kBandRows, frame_bgr.cols, CV_8UC3);
-    spare_.create(kBandRows, frame_bgr.cols, CV_8UC3);
-    band_hole_.create(kBandRows, frame_bgr.cols, CV_8UC1);
-    chunks_ = (frame_bgr.cols + kChunkColumns - 1) / kChunkColumns;
-    stale_.assign(static_cast<size_t>((frame_bgr.rows + kBandRows - 1) / kBandRows) * chunks_, 0);
-  }
+  if (plate_.empty()) prepare(frame_bgr.size());
   occlusion(person_mask, mask_area);
 
   const int band_count = (frame_bgr.rows + kBandRows - 1) / kBandRows;
@@ -106,8 +118,6 @@ void CleanPlate::update(const cv::Mat& frame_bgr, const cv::Mat& person_mask, cv
 
 void CleanPlate::occlusion(const cv::Mat& person_mask, cv::Rect mask_area) {
   // Zero outside the last area already: only that needs clearing.
-  if (occluded_.empty()) occluded_ = cv::Mat::zeros(seen_.size(), CV_8UC1);
-  if (person_.empty()) person_ = cv::Mat::zeros(seen_.size(), CV_8UC1);
   occluded_(occluded_area_).setTo(0);
   occluded_area_ = {};
   if (person_mask.empty()) return;

@@ -43,6 +43,12 @@ class CleanPlate {
  public:
   explicit CleanPlate(CleanPlateOptions options = {});
 
+  // Allocates the frame-sized buffers for frames of `size`, which the first update would do
+  // otherwise: at 1080p some 100 MB of fresh pages, 185 ms on the 2-core machine, a stall a live
+  // stream's first frame cannot afford. Every update's frame must then be of this size. Calling
+  // it again with the same size does nothing; another size is a UsageError.
+  void prepare(cv::Size size);
+
   // Takes the samples of one frame: `frame_bgr` 8-bit BGR; `person_mask` the person's probability
   // (CV_8U, 255 = certain) over `mask_area` of the frame (the whole frame if that is empty), zero
   // elsewhere; or empty when nobody was detected. The first frame fixes the size; a frame or mask
@@ -51,7 +57,7 @@ class CleanPlate {
 
   // The current plate, BGR 8-bit: the per-channel median of each pixel's samples (of an even
   // number of samples, one of the two middle values), the fill where it has none. Empty before the
-  // first update. Valid until the next update. The medians are taken when asked for, where asked
+  // first update (black after a prepare()). Valid until the next update. The medians are taken when asked for, where asked
   // for (a frame needs them only where its actor is): plate() brings the whole plate up to date,
   // plate(area) the pixels inside `area` (outside, it may hold older medians).
   const cv::Mat& plate() { return plate(cv::Rect({}, plate_.size())); }

@@ -34,10 +34,25 @@ VideoInfo RenderStage::open(const VideoInfo& in) {
   if (in.width != options_.camera.width || in.height != options_.camera.height)
     throw UsageError(fmt::format("render: the stream is {}x{}, the camera {}x{}", in.width, in.height,
                                  options_.camera.width, options_.camera.height));
-  if (options_.background == BackgroundMode::inpainted) plate_.emplace(options_.plate);
+  if (options_.background == BackgroundMode::inpainted) {
+    plate_.emplace(options_.plate);
+    plate_->prepare({in.width, in.height});
+  }
+  warm_up();
   VideoInfo out = in;
   if (options_.layout == Layout::side_by_side) out.width *= 2;
   return out;
+}
+
+// The first cast builds the BVH and starts the ray threads (25 ms at 1080p): done here, on the
+// target in its rest pose 3 m in front of the camera, so that a live stream's first frame does not
+// wait for it. The result is thrown away.
+void RenderStage::warm_up() {
+  const body::Pose rest = body::Pose::Zero();
+  CameraBody posed = pose_in_camera(model_, target_, rest, options_.camera_from_body);
+  for (Eigen::Vector3d& v : posed.vertices) v.z() += 3;
+  caster_.update(posed.vertices);
+  caster_.cast(options_.camera, hits_);
 }
 
 cv::Mat RenderStage::background(const FramePacket& packet) {

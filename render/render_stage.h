@@ -52,6 +52,7 @@ class RenderStage : public MapStage {
   void process(FramePacket& packet) override;
 
  private:
+  void warm_up();
   cv::Mat background(const FramePacket& packet);
 
   const body::BodyModel& model_;

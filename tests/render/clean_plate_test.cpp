@@ -129,6 +129,36 @@ TEST(CleanPlate, AMaskOverAnAreaIsTheSameMaskOverTheWholeFrame) {
   EXPECT_EQ(cv::norm(part.seen(), whole.seen(), cv::NORM_INF), 0);
 }
 
+// A plate prepared for the stream's frame size before its first frame (as the Render stage does
+// when it opens) makes the same plates as one that allocates on its first update.
+TEST(CleanPlate, APreparedPlateIsThePlateOfAnUnpreparedOne) {
+  const int w = 96, h = 64;
+  const cv::Mat truth = scene(w, h);
+  CleanPlate prepared, plain;
+  prepared.prepare({w, h});
+  prepared.prepare({w, h});  // again: nothing changes
+  EXPECT_EQ(cv::countNonZero(prepared.seen()), 0);
+  for (int f = 0; f < 12; ++f) {
+    cv::Mat frame = truth.clone(), mask = cv::Mat::zeros(h, w, CV_8UC1);
+    occlude(frame, mask, {-10 + f * 8, 8, 16, 48});
+    prepared.update(frame, mask);
+    plain.update(frame, mask);
+    ASSERT_EQ(cv::norm(prepared.plate(), plain.plate(), cv::NORM_INF), 0) << "frame " << f;
+    ASSERT_EQ(cv::norm(prepared.occluded(), plain.occluded(), cv::NORM_INF), 0) << "frame " << f;
+  }
+  try {
+    prepared.prepare({w + 1, h});
+    ADD_FAILURE() << "no error for another size";
+  } catch (const UsageError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("prepared for frames of 96×64, not 97×64"));
+  }
+  CleanPlate empty;
+  EXPECT_THROW(empty.prepare({0, 10}), UsageError);
+  CleanPlate other;
+  other.prepare({w, h});
+  EXPECT_THROW(other.update(scene(w, h + 2), cv::Mat()), UsageError);
+}
+
 // The medians are taken only where a frame asks for the plate (its actor's area) and when their
 // chunk of a band got samples since: a frame whose actor is replaced that way is, pixel for pixel,
 // the frame with the whole plate, taken fresh every frame, in the actor's pixels. Noisy frames, so
