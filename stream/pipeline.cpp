@@ -1,5 +1,7 @@
 #include "stream/pipeline.h"
 
+#include <pthread.h>
+
 #include <algorithm>
 #include <mutex>
 #include <thread>
@@ -198,10 +200,18 @@ RunResult Pipeline::run() {
   if (!options_.trace_path.empty()) {
     impl_->trace = std::make_unique<Trace>(stats_->stage_names(), impl_->start_ns);
   }
+  // Each thread named as its stats are (top -H, perf and gdb show it; threads it starts inherit it).
+  const std::vector<std::string>& names = stats_->stage_names();
+  auto named = [&names](size_t i, auto body) {
+    return [name = names[i].substr(0, 15), body] {
+      pthread_setname_np(pthread_self(), name.c_str());
+      body();
+    };
+  };
   std::vector<std::thread> threads;
-  threads.emplace_back([this] { run_source(); });
-  for (size_t i = 1; i <= stages_.size(); ++i) threads.emplace_back([this, i] { run_stage(i); });
-  threads.emplace_back([this] { run_sink(); });
+  threads.emplace_back(named(0, [this] { run_source(); }));
+  for (size_t i = 1; i <= stages_.size(); ++i) threads.emplace_back(named(i, [this, i] { run_stage(i); }));
+  threads.emplace_back(named(stages_.size() + 1, [this] { run_sink(); }));
   for (auto& t : threads) t.join();
   stats_->set_wall_time(impl_->start_ns, now_ns());
   stats_->set_cpu(std::max<int64_t>(0, impl_->cpu_last_write - impl_->cpu_first_read), impl_->thread_cpu);

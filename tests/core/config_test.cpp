@@ -45,7 +45,7 @@ TEST(Config, TheQualityPresetSetsOnlyKnownKeys) {
 TEST(Config, TheLivePresetSetsOnlyKnownKeys) {
   Config c = Config::defaults();
   c.merge_file((testing::source_dir() / "configs" / "live.toml").string());
-  EXPECT_EQ(c.get_int("stream.queue_capacity", 1, 1024), 2);
+  EXPECT_EQ(c.get_int("stream.queue_capacity", 1, 1024), 4);
   EXPECT_EQ(c.get_int("detect.threads", 1, 64), 1);
   EXPECT_EQ(c.get_int("retarget.lookahead", 0, 1000), 15);
 }
