@@ -3,7 +3,10 @@
 # bundled 1080p30 dance clip decoded once to y4m at each height, then `doppel run` three ways —
 # no stages (the stream alone), Detect only (the default stages), and the whole pipeline with a
 # target built from an A-pose photo — so the two floors are measured beside the full figure.
-# Writes OUT_DIR/throughput.md (the table docs/performance.md quotes) and each run's stats JSON.
+# Then, live, the same clip played as a 30 fps camera for LIVE_SECONDS (default 60) through
+# `doppel bench-latency --config configs/live.toml`: at retarget lookahead 15, and causal (every
+# lookahead 0). Writes OUT_DIR/throughput.md and OUT_DIR/live.md (the tables docs/performance.md
+# quotes), each run's stats JSON and each live report folder.
 # Usage: scripts/throughput.sh [BUILD_DIR] [OUT_DIR] [HEIGHTS...]   (default build/release out/bench 1080 720 540)
 set -euo pipefail
 build="${1:-build/release}"; out="${2:-out/bench}"
@@ -14,7 +17,13 @@ mkdir -p "$out"
 work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
 echo "throughput: building the target from apose/iper_001_11_1_0000.jpg" >&2
 "$doppel" build-target -q --input "$shared/data/real/apose/iper_001_11_1_0000.jpg" --out "$work/t.doppel" 2>/dev/null
-table="$out/throughput.md"
+table="$out/throughput.md" live="$out/live.md"
+live_seconds="${LIVE_SECONDS:-60}"
+preset="$(dirname "$0")/../configs/live.toml"
+{
+  echo "| height | setting | kept % | dropped | output fps | p50 ms | p95 ms | CPU ms/frame | peak RSS MB | stage CPU ms/frame | live |"
+  echo "|---|---|---:|---:|---:|---:|---:|---:|---:|---|---|"
+} >"$live"
 {
   echo "| height | mode | fps | CPU ms/frame | peak RSS MB | stage CPU ms/frame |"
   echo "|---|---|---:|---:|---:|---|"
@@ -37,5 +46,24 @@ stages = ", ".join(f"{s['name']} {s['cpu_ms_per_frame']:.1f}" for s in j["stages
 print(f"| {sys.argv[2]}p | {sys.argv[3]} | {j['fps']:.1f} | {j['cpu_ms_per_frame']:.1f} | {j['peak_rss_mb']:.0f} | {stages} |")
 EOF
   done
+  for setting in L15 causal; do
+    case $setting in
+      L15) args=(--lookahead 15) ;;
+      causal) args=(--lookahead 0 --set fit.smoothing_lookahead=0) ;;
+    esac
+    echo "throughput: ${h}p live, $setting, ${live_seconds} s" >&2
+    report="$out/live_${h}p_$setting"
+    "$doppel" bench-latency -q -i "$work/in.y4m" --target "$work/t.doppel" --config "$preset" --fps 30 \
+      --seconds "$live_seconds" "${args[@]}" --report "$report"
+    python3 - "$report/latency.json" "$h" "$setting" >>"$live" <<'EOF'
+import json, sys
+r = json.load(open(sys.argv[1]))["runs"][0]
+stages = ", ".join(f"{s['name']} {s['cpu_ms_per_frame']:.1f}" for s in r["stats"]["stages"])
+lat = r["latency_ms"]
+print(f"| {sys.argv[2]}p | {sys.argv[3]} | {100 * r['kept_fraction']:.1f} | {r['dropped']} | {r['output_fps']:.2f} | "
+      f"{lat['p50']:.0f} | {lat['p95']:.0f} | {r['cpu_ms_per_frame']:.1f} | {r['peak_rss_mb']:.0f} | {stages} | "
+      f"{'yes' if r['live'] else 'no'} |")
+EOF
+  done
 done
-cat "$table"
+cat "$table" "$live"
