@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "io/byte_stream.h"
+#include "io/h264_sink.h"
 #include "io/image_sequence.h"
 #include "io/image_sink.h"
 #include "io/input_checks.h"
@@ -106,8 +107,18 @@ std::unique_ptr<Sink> make_sink(const std::string& spec, const Config& config) {
       return std::make_unique<PngSequenceSink>(spec);
     case SinkKind::image:
       return std::make_unique<ImageSink>(spec);
-    case SinkKind::video_file:
-      return std::make_unique<VideoFileSink>(spec, config.get_string("output.fourcc"));
+    case SinkKind::video_file: {
+      const std::string fourcc = config.get_string("output.fourcc");
+      const std::string ext = lower_extension(spec);
+      if (fourcc == "auto" && (ext == ".mp4" || ext == ".mkv" || ext == ".mov" || ext == ".m4v")) {
+        H264Options h264;
+        h264.preset = config.get_string("output.h264_preset");
+        h264.crf = static_cast<int>(config.get_int("output.h264_crf", 0, 51));
+        h264.threads = static_cast<int>(config.get_int("output.h264_threads", 1, 64));
+        return std::make_unique<H264FileSink>(spec, h264);
+      }
+      return std::make_unique<VideoFileSink>(spec, fourcc);
+    }
   }
   throw UsageError("--output " + spec + ": not understood");
 }
@@ -135,8 +146,9 @@ std::string sink_spec_help() {
          "                     unknown length, the run ends with exit 2 at the second frame; from a live\n"
          "                     camera, the latest frame (the file replaced whole each frame)\n"
          "  null               discard (benchmarks)\n"
-         "  FILE               video file through OpenCV/FFmpeg (H.264 for .mp4, MJPG for .avi;\n"
-         "                     output.fourcc)\n";
+         "  FILE               video file: .mp4/.mkv/.mov/.m4v as H.264 through FFmpeg's libx264\n"
+         "                     (output.h264_preset, h264_crf, h264_threads); .avi as MJPG; any\n"
+         "                     other output.fourcc through OpenCV/FFmpeg\n";
 }
 
 }  // namespace doppel::io

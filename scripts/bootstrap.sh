@@ -12,6 +12,7 @@ debian_packages=(
   libopencv-dev libeigen3-dev libceres-dev libembree-dev libtbb-dev libglm-dev
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libtomlplusplus-dev
   libtinygltf-dev libreaderwriterqueue-dev
+  libavformat-dev libavcodec-dev libswscale-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libonnx-dev libprotobuf-dev protobuf-compiler
   ccache ffmpeg v4l-utils ca-certificates

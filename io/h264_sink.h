@@ -1,0 +1,43 @@
+// H.264 video files (.mp4, .mkv, .mov, .m4v) written through FFmpeg's own libraries: libx264 at
+// a preset the user picks, frame threads bounded. OpenCV's writer gives libx264 its slow default
+// preset and no way to change it: the 3840×1080 side-by-side demo spent 46 % of the run's CPU and
+// 1.7 GB of memory in the encoder.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "io/sink.h"
+
+namespace doppel::io {
+
+struct H264Options {
+  std::string preset = "superfast";  // libx264's speed/size dial: ultrafast … placebo
+  int crf = 23;                     // constant quality, 0 (lossless) … 51
+  int threads = 2;                  // the encoder's threads (each holds frames: memory)
+};
+
+class H264FileSink : public Sink {
+ public:
+  // Throws UsageError for a preset libx264 does not know (checked at open) or a crf outside 0–51.
+  H264FileSink(std::string path, H264Options options);
+  ~H264FileSink() override;
+  H264FileSink(const H264FileSink&) = delete;
+  H264FileSink& operator=(const H264FileSink&) = delete;
+
+  // 4:2:0 chroma for even frame sizes (what players expect); an odd size, which 4:2:0 cannot
+  // hold, is written 4:4:4. Throws OutputError naming the path when FFmpeg cannot write there.
+  void open(const VideoInfo& info) override;
+  void write(const cv::Mat& bgr) override;
+  // Drains the encoder and writes the trailer; a file left without its trailer is not playable.
+  void close() override;
+
+ private:
+  struct Impl;
+  std::string path_;
+  H264Options options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace doppel::io
