@@ -29,6 +29,9 @@ void encode(AVCodecContext* codec, AVFrame* frame, AVPacket* packet, AVFormatCon
   int rc = avcodec_send_frame(codec, frame);
   if (rc < 0) throw OutputError(fmt::format("{}: the encoder refused a frame: {}", path, av_error(rc)));
   while ((rc = avcodec_receive_packet(codec, packet)) == 0) {
+    // One frame long: without a duration the mp4 muxer gives the last frame none, and its edit
+    // list (B-frames delay the start) then leaves that frame out.
+    if (packet->duration == 0) packet->duration = 1;
     av_packet_rescale_ts(packet, codec->time_base, stream->time_base);
     packet->stream_index = stream->index;
     rc = av_interleaved_write_frame(format, packet);  // takes the packet's data, leaves it blank
