@@ -103,12 +103,15 @@ void H264FileSink::open(const VideoInfo& info) {
   AVDictionary* settings = nullptr;
   av_dict_set(&settings, "preset", options_.preset.c_str(), 0);
   av_dict_set_int(&settings, "crf", options_.crf, 0);
+  if (!options_.tune.empty()) av_dict_set(&settings, "tune", options_.tune.c_str(), 0);
   rc = avcodec_open2(m.codec, encoder, &settings);
   av_dict_free(&settings);
   if (rc < 0)
-    throw UsageError(fmt::format("{}: libx264 refuses preset \"{}\" (config output.h264_preset: ultrafast, superfast, "
-                                 "veryfast, faster, fast, medium, slow, slower, veryslow, placebo): {}",
-                                 path_, options_.preset, av_error(rc)));
+    throw UsageError(fmt::format("{}: libx264 refuses preset \"{}\" or tune \"{}\" (config output.h264_preset: "
+                                 "ultrafast, superfast, veryfast, faster, fast, medium, slow, slower, veryslow, "
+                                 "placebo; output.h264_tune: \"\", zerolatency, film, animation, grain, stillimage, "
+                                 "fastdecode, psnr, ssim): {}",
+                                 path_, options_.preset, options_.tune, av_error(rc)));
   rc = avcodec_parameters_from_context(m.stream->codecpar, m.codec);
   if (rc < 0) throw OutputError(fmt::format("{}: {}", path_, av_error(rc)));
   m.stream->time_base = m.codec->time_base;

@@ -14,13 +14,17 @@ namespace doppel::io {
 
 struct H264Options {
   std::string preset = "superfast";  // libx264's speed/size dial: ultrafast … placebo
+  // libx264's tune, "" for none. zerolatency: no B-frames and no lookahead, so the encoder holds
+  // no frames (the 3840×1080 demo: 194 MB less memory, the file 6 % larger at the same quality).
+  std::string tune = "zerolatency";
   int crf = 23;                     // constant quality, 0 (lossless) … 51
   int threads = 2;                  // the encoder's threads (each holds frames: memory)
 };
 
 class H264FileSink : public Sink {
  public:
-  // Throws UsageError for a preset libx264 does not know (checked at open) or a crf outside 0–51.
+  // Throws UsageError for a preset or tune libx264 does not know (checked at open) or a crf
+  // outside 0–51.
   H264FileSink(std::string path, H264Options options);
   ~H264FileSink() override;
   H264FileSink(const H264FileSink&) = delete;

@@ -113,6 +113,7 @@ std::unique_ptr<Sink> make_sink(const std::string& spec, const Config& config) {
       if (fourcc == "auto" && (ext == ".mp4" || ext == ".mkv" || ext == ".mov" || ext == ".m4v")) {
         H264Options h264;
         h264.preset = config.get_string("output.h264_preset");
+        h264.tune = config.get_string("output.h264_tune");
         h264.crf = static_cast<int>(config.get_int("output.h264_crf", 0, 51));
         h264.threads = static_cast<int>(config.get_int("output.h264_threads", 1, 64));
         return std::make_unique<H264FileSink>(spec, h264);
@@ -147,8 +148,8 @@ std::string sink_spec_help() {
          "                     camera, the latest frame (the file replaced whole each frame)\n"
          "  null               discard (benchmarks)\n"
          "  FILE               video file: .mp4/.mkv/.mov/.m4v as H.264 through FFmpeg's libx264\n"
-         "                     (output.h264_preset, h264_crf, h264_threads); .avi as MJPG; any\n"
-         "                     other output.fourcc through OpenCV/FFmpeg\n";
+         "                     (output.h264_preset, h264_tune, h264_crf, h264_threads); .avi as\n"
+         "                     MJPG; any other output.fourcc through OpenCV/FFmpeg\n";
 }
 
 }  // namespace doppel::io

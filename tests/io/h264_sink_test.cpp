@@ -101,6 +101,16 @@ TEST(H264FileSink, BadSettingsAndPathsAreNamed) {
     EXPECT_THAT(e.what(), HasSubstr("preset \"glacial\""));
     EXPECT_THAT(e.what(), HasSubstr("output.h264_preset"));
   }
+  H264Options odd;
+  odd.tune = "cartoon";
+  H264FileSink bad_tune((dir / "t.mp4").string(), odd);
+  try {
+    bad_tune.open(format(64, 48));
+    ADD_FAILURE() << "opened with tune cartoon";
+  } catch (const UsageError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("tune \"cartoon\""));
+    EXPECT_THAT(e.what(), HasSubstr("output.h264_tune"));
+  }
   H264Options lossy;
   lossy.crf = 60;
   EXPECT_THROW(H264FileSink((dir / "b.mp4").string(), lossy), UsageError);
