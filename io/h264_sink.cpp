@@ -128,7 +128,17 @@ void H264FileSink::open(const VideoInfo& info) {
 
   rc = avio_open(&m.format->pb, path_.c_str(), AVIO_FLAG_WRITE);
   if (rc < 0) throw OutputError(fmt::format("{}: cannot open for writing: {}", path_, av_error(rc)));
-  rc = avformat_write_header(m.format, nullptr);
+  // MP4 and MOV fragmented, a fragment a second: a run that ends early (a full disk, a kill)
+  // leaves a file that plays up to its last fragment, where a plain MP4 has nothing readable
+  // without the index written at its end.
+  AVDictionary* muxing = nullptr;
+  const std::string muxer = m.format->oformat->name;
+  if (muxer == "mp4" || muxer == "mov" || muxer == "ipod") {
+    av_dict_set(&muxing, "movflags", "frag_keyframe+empty_moov+default_base_moof", 0);
+    av_dict_set(&muxing, "frag_duration", "1000000", 0);
+  }
+  rc = avformat_write_header(m.format, &muxing);
+  av_dict_free(&muxing);
   if (rc < 0) throw OutputError(fmt::format("{}: cannot write the header: {}", path_, av_error(rc)));
   m.header_written = true;
 }

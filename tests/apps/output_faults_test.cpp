@@ -40,7 +40,23 @@ TEST(OutputFaults, TheFileSizeLimitEndsTheRunWithTheWholeFramesBeforeIt) {
   EXPECT_EQ(again.status, 3) << again.err;
   EXPECT_THAT(again.err, HasSubstr("frame 3"));
   EXPECT_THAT(again.err, HasSubstr("3 frames written"));
-  if (have("ffprobe")) EXPECT_EQ(ffprobe_frames(out, dir), 3);
+  if (have("ffprobe")) {
+    EXPECT_EQ(ffprobe_frames(out, dir), 3);
+  }
+}
+
+// An H.264 MP4 is written in fragments of a second (io/h264_sink): cut by the file-size limit, what
+// it holds up to its last whole fragment still plays.
+TEST(OutputFaults, AnMp4CutByTheFileSizeLimitPlaysUpToItsLastFragment) {
+  if (!have("ffprobe")) GTEST_SKIP() << "ffprobe not installed (scripts/bootstrap.sh installs it)";
+  TempDir dir;
+  const std::string out = (dir / "out.mp4").string();
+  const Shell r = sh("ulimit -f 300; $DOPPEL run -q -i " + vtest() + " -o " + quote(out) + " --frames 400", dir);
+  EXPECT_EQ(r.status, 4) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(out));
+  EXPECT_THAT(r.err, HasSubstr("File too large"));
+  // vtest.avi is 10 fps: a fragment is 10 frames, and 300 KiB hold more than one.
+  EXPECT_GE(ffprobe_frames(out, dir), 10);
 }
 
 }  // namespace
