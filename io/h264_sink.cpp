@@ -3,7 +3,6 @@
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
-#include <libavutil/opt.h>
 #include <libswscale/swscale.h>
 }
 
@@ -13,6 +12,7 @@ extern "C" {
 
 #include "core/error.h"
 #include "io/input_checks.h"
+#include "io/video_file_source.h"
 
 namespace doppel::io {
 namespace {
@@ -41,6 +41,11 @@ void encode(AVCodecContext* codec, AVFrame* frame, AVPacket* packet, AVFormatCon
 }
 
 }  // namespace
+
+bool is_h264_container(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  return ext == ".mp4" || ext == ".mkv" || ext == ".mov" || ext == ".m4v";
+}
 
 struct H264FileSink::Impl {
   AVFormatContext* format = nullptr;
@@ -78,7 +83,7 @@ void H264FileSink::open(const VideoInfo& info) {
   check_writable_path(path_);
   if (info.width < 1 || info.height < 1)
     throw OutputError(fmt::format("{}: cannot encode {}x{} frames", path_, info.width, info.height));
-  av_log_set_level(AV_LOG_ERROR);
+  route_ffmpeg_logs();
   impl_ = std::make_unique<Impl>();
   Impl& m = *impl_;
   const AVCodec* encoder = avcodec_find_encoder_by_name("libx264");

@@ -21,6 +21,10 @@ struct H264Options {
   int threads = 2;                  // the encoder's threads (each holds frames: memory)
 };
 
+// Whether `path` names a container written as H.264 when output.fourcc is "auto": .mp4, .mkv,
+// .mov, .m4v (any case).
+bool is_h264_container(const std::string& path);
+
 class H264FileSink : public Sink {
  public:
   // Throws UsageError for a preset or tune libx264 does not know (checked at open) or a crf

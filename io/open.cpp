@@ -109,8 +109,7 @@ std::unique_ptr<Sink> make_sink(const std::string& spec, const Config& config) {
       return std::make_unique<ImageSink>(spec);
     case SinkKind::video_file: {
       const std::string fourcc = config.get_string("output.fourcc");
-      const std::string ext = lower_extension(spec);
-      if (fourcc == "auto" && (ext == ".mp4" || ext == ".mkv" || ext == ".mov" || ext == ".m4v")) {
+      if (fourcc == "auto" && is_h264_container(spec)) {
         H264Options h264;
         h264.preset = config.get_string("output.h264_preset");
         h264.tune = config.get_string("output.h264_tune");

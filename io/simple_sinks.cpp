@@ -43,8 +43,6 @@ void VideoFileSink::open(const VideoInfo& info) {
     candidates = {fourcc_};
   } else if (ext == ".avi") {
     candidates = {"MJPG"};
-  } else if (ext == ".mp4" || ext == ".mkv" || ext == ".mov" || ext == ".m4v") {
-    candidates = {"avc1", "mp4v"};
   } else {
     candidates = {"mp4v", "MJPG"};
   }

@@ -9,6 +9,10 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+extern "C" {
+#include <libavutil/log.h>
+}
+
 #include "core/clock.h"
 #include "core/error.h"
 #include "io/input_checks.h"
@@ -41,6 +45,9 @@ void route_ffmpeg_logs() {
   // OPENCV_FFMPEG_LOGLEVEL wins. OpenCV reads it when its FFmpeg backend first starts.
   const char* level = spdlog::should_log(spdlog::level::debug) ? "32" : "-8";
   ::setenv("OPENCV_FFMPEG_LOGLEVEL", level, 0);
+  // The same level for the FFmpeg libraries io/h264_sink calls itself (FFmpeg's numbers: 32 info,
+  // -8 quiet).
+  av_log_set_level(std::atoi(std::getenv("OPENCV_FFMPEG_LOGLEVEL")));
 }
 
 VideoFileSource::VideoFileSource(const std::string& path) : path_(path) {

@@ -24,7 +24,8 @@ class VideoFileSource : public Source {
   int64_t index_ = 0;
 };
 
-// Keeps FFmpeg's own log lines off stderr unless debug logging is on.
+// Keeps FFmpeg's own log lines off stderr unless debug logging is on (OPENCV_FFMPEG_LOGLEVEL,
+// if the user set it, wins), for OpenCV's FFmpeg backend and for the FFmpeg libraries doppel calls.
 void route_ffmpeg_logs();
 
 // The exact rate for the common broadcast rates (30000/1001, …), else a millesimal fraction.

@@ -57,9 +57,10 @@ class CleanPlate {
 
   // The current plate, BGR 8-bit: the per-channel median of each pixel's samples (of an even
   // number of samples, one of the two middle values), the fill where it has none. Empty before the
-  // first update (black after a prepare()). Valid until the next update. The medians are taken when asked for, where asked
-  // for (a frame needs them only where its actor is): plate() brings the whole plate up to date,
-  // plate(area) the pixels inside `area` (outside, it may hold older medians).
+  // first update, black after a prepare(). Valid until the next update. The medians are taken
+  // when asked for, where asked for (a frame needs them only where its actor is): plate() brings
+  // the whole plate up to date, plate(area) the pixels inside `area` (outside, it may hold older
+  // medians).
   const cv::Mat& plate() { return plate(cv::Rect({}, plate_.size())); }
   const cv::Mat& plate(const cv::Rect& area);
   // Replaces the pixels the last update took as covered (occluded()) in `frame`, the frame given

@@ -89,39 +89,35 @@ TEST(H264FileSink, MakeSinkSendsH264ContainersHereAndAnExplicitFourccToOpenCv) {
   EXPECT_EQ(dynamic_cast<H264FileSink*>(sink.get()), nullptr);
 }
 
+// The message of the E that opening a sink with these options at `path` throws; "" if it opens.
+template <class E>
+std::string open_error(const fs::path& path, const H264Options& options) {
+  try {
+    H264FileSink sink(path.string(), options);
+    sink.open(format(64, 48));
+  } catch (const E& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(H264FileSink, BadSettingsAndPathsAreNamed) {
   testing::TempDir dir;
   H264Options slow;
   slow.preset = "glacial";
-  H264FileSink bad_preset((dir / "a.mp4").string(), slow);
-  try {
-    bad_preset.open(format(64, 48));
-    ADD_FAILURE() << "opened with preset glacial";
-  } catch (const UsageError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("preset \"glacial\""));
-    EXPECT_THAT(e.what(), HasSubstr("output.h264_preset"));
-  }
+  const std::string preset = open_error<UsageError>(dir / "a.mp4", slow);
+  EXPECT_THAT(preset, HasSubstr("preset \"glacial\""));
+  EXPECT_THAT(preset, HasSubstr("output.h264_preset"));
   H264Options odd;
   odd.tune = "cartoon";
-  H264FileSink bad_tune((dir / "t.mp4").string(), odd);
-  try {
-    bad_tune.open(format(64, 48));
-    ADD_FAILURE() << "opened with tune cartoon";
-  } catch (const UsageError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("tune \"cartoon\""));
-    EXPECT_THAT(e.what(), HasSubstr("output.h264_tune"));
-  }
+  const std::string tune = open_error<UsageError>(dir / "t.mp4", odd);
+  EXPECT_THAT(tune, HasSubstr("tune \"cartoon\""));
+  EXPECT_THAT(tune, HasSubstr("output.h264_tune"));
   H264Options lossy;
   lossy.crf = 60;
   EXPECT_THROW(H264FileSink((dir / "b.mp4").string(), lossy), UsageError);
 
-  H264FileSink nowhere((dir / "no" / "c.mp4").string(), {});
-  try {
-    nowhere.open(format(64, 48));
-    ADD_FAILURE() << "opened in a missing folder";
-  } catch (const OutputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr((dir / "no" / "c.mp4").string()));
-  }
+  EXPECT_THAT(open_error<OutputError>(dir / "no" / "c.mp4", {}), HasSubstr((dir / "no" / "c.mp4").string()));
 
   H264FileSink sink((dir / "d.mp4").string(), {});
   sink.open(format(64, 48));
