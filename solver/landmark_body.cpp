@@ -15,4 +15,12 @@ LandmarkBody::LandmarkBody(const body::BodyModel& model, const std::vector<body:
     throw std::logic_error("LandmarkBody needs the BlazePose-33 landmark set");
 }
 
+void LandmarkBody::landmarks(const double* pose, body::Vec3<double>* out, body::PointJacobian* jacobians) const {
+  const body::PoseJacobian jacobian(shaped_.joints, pose);
+  for (int i = 0; i < pose_landmark_count; ++i) {
+    out[i] = body::landmark_position(model_, shaped_, landmarks_[i], jacobian.transforms());
+    jacobians[i] = body::landmark_jacobian(model_, shaped_, landmarks_[i], jacobian);
+  }
+}
+
 }  // namespace doppel::solver

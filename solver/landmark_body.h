@@ -6,6 +6,7 @@
 
 #include "body/body_model.h"
 #include "body/landmarks.h"
+#include "body/pose_jacobian.h"
 #include "core/pose_landmarks.h"
 
 namespace doppel::solver {
@@ -28,6 +29,8 @@ class LandmarkBody {
     for (int i = 0; i < pose_landmark_count; ++i)
       out[i] = body::landmark_position(model_, shaped_, landmarks_[i], transforms);
   }
+  // The landmarks and their derivatives by the pose (body/pose_jacobian.h).
+  void landmarks(const double* pose, body::Vec3<double>* out, body::PointJacobian* jacobians) const;
 
  private:
   const body::BodyModel& model_;

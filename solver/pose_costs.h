@@ -6,8 +6,11 @@
 #include <cmath>
 
 #include <Eigen/Core>
+#include <ceres/jet.h>
+#include <ceres/sized_cost_function.h>
 
 #include "body/kinematics.h"
+#include "body/pose_jacobian.h"
 #include "core/camera.h"
 #include "solver/landmark_body.h"
 #include "solver/observation.h"
@@ -27,38 +30,48 @@ void soft_l1(T* e) {
   for (int i = 0; i < N; ++i) e[i] *= scale;
 }
 
-// Per landmark of `p` (the posed landmarks in the motion frame): its reprojection error (2, in
-// units of `pixel_sigma`) and the error of its hip-centred position against the world landmark
-// (3, in units of `world_sigma`), each weighted by the landmark's visibility and robustified.
+// Landmark i's reprojection error (2, in units of `pixel_sigma`) and the error of its hip-centred
+// position against the world landmark (3, in units of `world_sigma`), from its posed place `p` and
+// the hip centre `hips` in the motion frame, weighted by the landmark's visibility and robustified.
+template <class T>
+void landmark_residual(int i, const body::Vec3<T>& p, const body::Vec3<T>& hips, const Camera& camera,
+                       const Observation& observation, double pixel_sigma, double world_sigma, T* r) {
+  const double w = observation.weight[i];
+  if (w <= 0) {
+    for (int k = 0; k < 5; ++k) r[k] = T(0);
+    return;
+  }
+  const T sw(std::sqrt(w));
+  // Camera frame = M turned 180° about x. A point at or behind the camera is pulled forward
+  // rather than projected through the singularity.
+  const body::Vec3<T> c(p.x(), -p.y(), -p.z());
+  const T z = c.z() > T(0.05) ? c.z() : T(0.05);
+  const T cz[3] = {c.x(), c.y(), z};
+  T uv[2];
+  camera.project(cz, uv);
+  r[0] = sw * (uv[0] - T(observation.pixels[i].x())) / T(pixel_sigma);
+  r[1] = sw * (uv[1] - T(observation.pixels[i].y())) / T(pixel_sigma);
+  soft_l1<T, 2>(r);
+  const body::Vec3<T> d = p - hips;
+  const Eigen::Vector3d& o = observation.world[i];
+  r[2] = sw * (d.x() - T(o.x())) / T(world_sigma);
+  r[3] = sw * (-d.y() - T(o.y())) / T(world_sigma);
+  r[4] = sw * (-d.z() - T(o.z())) / T(world_sigma);
+  soft_l1<T, 3>(r + 2);
+}
+
+template <class T>
+body::Vec3<T> hip_centre(const std::array<body::Vec3<T>, pose_landmark_count>& p) {
+  return T(0.5) * (p[kLeftHipLandmark] + p[kRightHipLandmark]);
+}
+
+// Every landmark's residuals (5 each, in landmark order) from `p`, the posed landmarks.
 template <class T>
 void landmark_residuals(const std::array<body::Vec3<T>, pose_landmark_count>& p, const Camera& camera,
                         const Observation& observation, double pixel_sigma, double world_sigma, T* residuals) {
-  const body::Vec3<T> hips = T(0.5) * (p[kLeftHipLandmark] + p[kRightHipLandmark]);
-  for (int i = 0; i < pose_landmark_count; ++i) {
-    T* r = residuals + 5 * i;
-    const double w = observation.weight[i];
-    if (w <= 0) {
-      for (int k = 0; k < 5; ++k) r[k] = T(0);
-      continue;
-    }
-    const T sw(std::sqrt(w));
-    // Camera frame = M turned 180° about x. A point at or behind the camera is pulled forward
-    // rather than projected through the singularity.
-    const body::Vec3<T> c(p[i].x(), -p[i].y(), -p[i].z());
-    const T z = c.z() > T(0.05) ? c.z() : T(0.05);
-    const T cz[3] = {c.x(), c.y(), z};
-    T uv[2];
-    camera.project(cz, uv);
-    r[0] = sw * (uv[0] - T(observation.pixels[i].x())) / T(pixel_sigma);
-    r[1] = sw * (uv[1] - T(observation.pixels[i].y())) / T(pixel_sigma);
-    soft_l1<T, 2>(r);
-    const body::Vec3<T> d = p[i] - hips;
-    const Eigen::Vector3d& o = observation.world[i];
-    r[2] = sw * (d.x() - T(o.x())) / T(world_sigma);
-    r[3] = sw * (-d.y() - T(o.y())) / T(world_sigma);
-    r[4] = sw * (-d.z() - T(o.z())) / T(world_sigma);
-    soft_l1<T, 3>(r + 2);
-  }
+  const body::Vec3<T> hips = hip_centre(p);
+  for (int i = 0; i < pose_landmark_count; ++i)
+    landmark_residual(i, p[i], hips, camera, observation, pixel_sigma, world_sigma, residuals + 5 * i);
 }
 
 // The landmark residuals of a pose of a body of fixed shape.
@@ -77,6 +90,41 @@ struct LandmarkCost {
     landmark_residuals(p, camera, observation, pixel_sigma, world_sigma, residuals);
     return true;
   }
+};
+
+// LandmarkCost as a Ceres cost over the pose, its Jacobian in closed form: the landmarks' by the
+// pose from body/pose_jacobian.h, each landmark's residuals by its place and the hip centre (six
+// scalars) through a short Jet, joined by the chain rule. The same derivatives as
+// AutoDiffCostFunction<LandmarkCost> (tests/solver/pose_fit_test.cpp), at a fraction of the cost.
+class LandmarkCostFunction : public ceres::SizedCostFunction<LandmarkCost::kResiduals, body::kPoseSize> {
+ public:
+  explicit LandmarkCostFunction(LandmarkCost cost) : cost_(cost) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    if (jacobians == nullptr || jacobians[0] == nullptr) return cost_(parameters[0], residuals);
+    std::array<body::Vec3<double>, pose_landmark_count> p;
+    std::array<body::PointJacobian, pose_landmark_count> dp;
+    cost_.body.landmarks(parameters[0], p.data(), dp.data());
+    const body::Vec3<double> hips = hip_centre(p);
+    const body::PointJacobian dhips = 0.5 * (dp[kLeftHipLandmark] + dp[kRightHipLandmark]);
+    using Jet = ceres::Jet<double, 6>;
+    body::Vec3<Jet> pj, hj;
+    for (int k = 0; k < 3; ++k) hj[k] = Jet(hips[k], 3 + k);
+    Eigen::Map<Eigen::Matrix<double, LandmarkCost::kResiduals, body::kPoseSize, Eigen::RowMajor>> jacobian(jacobians[0]);
+    for (int i = 0; i < pose_landmark_count; ++i) {
+      for (int k = 0; k < 3; ++k) pj[k] = Jet(p[i][k], k);
+      Jet r[5];
+      landmark_residual(i, pj, hj, cost_.camera, cost_.observation, cost_.pixel_sigma, cost_.world_sigma, r);
+      for (int k = 0; k < 5; ++k) {
+        residuals[5 * i + k] = r[k].a;
+        jacobian.row(5 * i + k) = r[k].v.head<3>().transpose() * dp[i] + r[k].v.tail<3>().transpose() * dhips;
+      }
+    }
+    return true;
+  }
+
+ private:
+  LandmarkCost cost_;
 };
 
 // Knees and elbows are hinges: bending the wrong way, or about any other axis than the hinge

@@ -148,9 +148,8 @@ PoseFitResult PoseFitter::fit(const Observation& o, const Pose* previous) const 
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
   problem.AddResidualBlock(
-      new ceres::AutoDiffCostFunction<LandmarkCost, LandmarkCost::kResiduals, kPoseSize>(
-          new LandmarkCost{*body_, camera_, o, pixel_sigma, options_.world_sigma}),
-      nullptr, x.data());
+      new LandmarkCostFunction(LandmarkCost{*body_, camera_, o, pixel_sigma, options_.world_sigma}), nullptr,
+      x.data());
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<HingeCost, HingeCost::kResiduals, kPoseSize>(
                                new HingeCost(make_hinges(body_->shaped(), 3.0 * options_.prior_weight))),
                            nullptr, x.data());
