@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -24,6 +25,7 @@
 #include "apps/interruptible_run.h"
 #include "apps/latency_histogram.h"
 #include "apps/report_file.h"
+#include "apps/run_sampler.h"
 #include "apps/run_setup.h"
 #include "core/error.h"
 #include "io/looping_source.h"
@@ -45,6 +47,7 @@ struct BenchOptions {
   std::string input, target, output = "null", report;
   double fps = 0;  // 0: the input's own rate
   double seconds = 60;
+  double sample_every = 0;  // seconds; 0: no samples during the runs
   std::vector<int> lookaheads;
   bool quiet = false;
   ConfigOptions config;
@@ -238,7 +241,7 @@ void write_reports(const fs::path& dir, const BenchOptions& o, const VideoInfo& 
     LatencySamples s{fmt::format("lookahead {} ({} frames, p50 {:.0f} ms)", run.lookahead, run.stats.frames_out(),
                                  run.stats.latency().p50),
                      {}};
-    for (int64_t ns : run.stats.latency_series().samples()) s.ms.push_back(static_cast<double>(ns) / 1e6);
+    s.ms = run.stats.latency_series().distribution();
     series.push_back(std::move(s));
   }
   const fs::path png = dir / "latency_histogram.png";
@@ -252,6 +255,7 @@ void bench(const BenchOptions& o) {
   StageShortcuts shortcuts;
   shortcuts.target = o.target;
   shortcuts.apply(config);
+  if (o.sample_every > 0 && o.report.empty()) throw UsageError("--sample-every: needs --report, the folder the samples go in");
   if (!o.report.empty()) {
     std::error_code error;
     fs::create_directories(o.report, error);
@@ -292,13 +296,23 @@ void bench(const BenchOptions& o) {
     options.drop_when_full = true;
     options.pace = !input.live;  // a camera paces itself
     options.max_frames = frames;
+    std::optional<RunSampler> sampler;
+    if (o.sample_every > 0) {
+      sampler.emplace(fs::path(o.report) / fmt::format("timeline_L{}", lookahead),
+                      fmt::format("{} at {:.3g} fps, lookahead {}", fs::path(o.input).filename().string(), fps,
+                                  lookahead),
+                      o.sample_every);
+      options.on_written = [&sampler](const FramePacket& p, int64_t ns) { sampler->written(p, ns); };
+    }
     auto stages = run_stages(c, models, {}, source->info());
     stream::Pipeline pipeline(std::move(source), std::move(stages), io::make_sink(o.output, c), options);
     {
-      std::jthread progress;
+      std::jthread progress, sampling;
       if (!o.quiet) progress = std::jthread(show_progress, std::cref(pipeline), lookahead);
+      if (sampler) sampling = std::jthread([&](std::stop_token stop) { sampler->run(stop, pipeline); });
       result = interruptible.run(pipeline);
     }
+    if (sampler) sampler->rethrow();
     runs.push_back({lookahead, pipeline.stats(), result.reason, looping ? looping->restarts() : 0});
     if (result.reason != stream::EndReason::end_of_input) break;
   }
@@ -342,6 +356,12 @@ void add_bench_latency_command(CLI::App& root) {
                   "each must be shorter than the retarget window, checked before the first run")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("-o,--output", opts->output, "Where the frames go (default null: discarded); see Outputs below");
+  cmd->add_option("--sample-every", opts->sample_every,
+                  "With --report: every this many seconds of each run, a row of DIR/timeline_L<lookahead>.csv "
+                  "(frames offered, written and dropped so far, resident MB, the process's CPU, the latency of "
+                  "the interval's frames), each frame's latency in DIR/timeline_L<lookahead>_frames.csv, and "
+                  "the chart DIR/timeline_L<lookahead>.png at the end: what a soak reads")
+      ->check(positive);
   cmd->add_option("--report", opts->report,
                   "Write DIR/latency.json (the figures and each run's full stats), DIR/latency.md (the tables) and "
                   "DIR/latency_histogram.png (end-to-end latency per lookahead); DIR is created");

@@ -3,56 +3,25 @@
 #include <algorithm>
 #include <cmath>
 
-#include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
+#include "apps/chart.h"
+
 namespace doppel::apps {
+
+using chart::kFont;
+using chart::kGrid;
+using chart::kInk;
+using chart::text;
+using chart::tick_label;
+using chart::tick_step;
+using chart::vertical_text;
 
 namespace {
 
 constexpr int kWidth = 960, kHeight = 560;
 constexpr int kLeft = 80, kRight = 30, kTop = 50, kBottom = 70;
 constexpr int kBins = 40;
-constexpr auto kFont = cv::FONT_HERSHEY_SIMPLEX;
-const cv::Scalar kInk(40, 40, 40), kGrid(225, 225, 225);
-// BGR: blue, orange, green, red, purple, brown, then again.
-const cv::Scalar kColours[] = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44}, {40, 39, 214}, {189, 103, 148}, {75, 86, 140}};
-
-// A round tick step (1, 2 or 5 × 10^k) giving about `ticks` intervals over `span` (> 0).
-double tick_step(double span, int ticks) {
-  const double raw = span / ticks;
-  const double decade = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0})
-    if (m * decade >= raw) return m * decade;
-  return 10 * decade;
-}
-
-std::string tick_label(double value, double step) {
-  const int decimals = step >= 1 ? 0 : static_cast<int>(std::ceil(-std::log10(step)));
-  return fmt::format("{:.{}f}", value, decimals);
-}
-
-void text(cv::Mat3b& image, const std::string& s, cv::Point anchor, double scale, int thickness, double align_x,
-          double align_y) {
-  int baseline = 0;
-  const cv::Size size = cv::getTextSize(s, kFont, scale, thickness, &baseline);
-  const cv::Point origin(anchor.x - static_cast<int>(align_x * size.width),
-                         anchor.y + static_cast<int>((1 - align_y) * size.height));
-  cv::putText(image, s, origin, kFont, scale, kInk, thickness, cv::LINE_AA);
-}
-
-// Text turned a quarter left (reading upward), centred on `centre`.
-void vertical_text(cv::Mat3b& image, const std::string& s, cv::Point centre, double scale) {
-  int baseline = 0;
-  const cv::Size size = cv::getTextSize(s, kFont, scale, 1, &baseline);
-  cv::Mat3b strip(size.height + baseline + 4, size.width + 4, cv::Vec3b(255, 255, 255));
-  cv::putText(strip, s, cv::Point(2, size.height + 2), kFont, scale, kInk, 1, cv::LINE_AA);
-  cv::Mat3b turned;
-  cv::rotate(strip, turned, cv::ROTATE_90_COUNTERCLOCKWISE);
-  const cv::Rect where(centre.x - turned.cols / 2, centre.y - turned.rows / 2, turned.cols, turned.rows);
-  turned.copyTo(image(where & cv::Rect(0, 0, image.cols, image.rows)));
-}
-
 }  // namespace
 
 cv::Mat3b latency_histogram(const std::vector<LatencySamples>& runs, const std::string& title) {
@@ -61,7 +30,7 @@ cv::Mat3b latency_histogram(const std::vector<LatencySamples>& runs, const std::
 
   double lo = INFINITY, hi = -INFINITY;
   for (const auto& run : runs)
-    for (double v : run.ms) {
+    for (const auto& [v, n] : run.ms) {
       lo = std::min(lo, v);
       hi = std::max(hi, v);
     }
@@ -78,15 +47,15 @@ cv::Mat3b latency_histogram(const std::vector<LatencySamples>& runs, const std::
   const double x1 = std::max(std::ceil(hi / x_step) * x_step, x0 + x_step);
   const double bin = (x1 - x0) / kBins;
 
-  std::vector<std::vector<int>> counts(runs.size(), std::vector<int>(kBins, 0));
-  int most = 1;
+  std::vector<std::vector<int64_t>> counts(runs.size(), std::vector<int64_t>(kBins, 0));
+  int64_t most = 1;
   for (size_t r = 0; r < runs.size(); ++r)
-    for (double v : runs[r].ms) {
+    for (const auto& [v, n] : runs[r].ms) {
       const int b = std::clamp(static_cast<int>((v - x0) / bin), 0, kBins - 1);
-      most = std::max(most, ++counts[r][b]);
+      most = std::max(most, counts[r][b] += n);
     }
-  const double y_step = std::max(1.0, tick_step(most, 5));
-  const double y1 = std::ceil(most / y_step) * y_step;
+  const double y_step = std::max(1.0, tick_step(static_cast<double>(most), 5));
+  const double y1 = std::ceil(static_cast<double>(most) / y_step) * y_step;
 
   auto px = [&](double v) { return plot.x + static_cast<int>(std::lround((v - x0) / (x1 - x0) * plot.width)); };
   auto py = [&](double c) { return plot.br().y - static_cast<int>(std::lround(c / y1 * plot.height)); };
@@ -110,11 +79,11 @@ cv::Mat3b latency_histogram(const std::vector<LatencySamples>& runs, const std::
     if (runs[r].ms.empty()) continue;
     std::vector<cv::Point> outline{{px(x0), py(0)}};
     for (int b = 0; b < kBins; ++b) {
-      outline.emplace_back(px(x0 + b * bin), py(counts[r][b]));
-      outline.emplace_back(px(x0 + (b + 1) * bin), py(counts[r][b]));
+      outline.emplace_back(px(x0 + b * bin), py(static_cast<double>(counts[r][b])));
+      outline.emplace_back(px(x0 + (b + 1) * bin), py(static_cast<double>(counts[r][b])));
     }
     outline.emplace_back(px(x1), py(0));
-    const cv::Scalar colour = kColours[r % std::size(kColours)];
+    const cv::Scalar colour = chart::colour(r);
     cv::Mat3b filled = image.clone();
     cv::fillPoly(filled, std::vector<std::vector<cv::Point>>{outline}, colour, cv::LINE_AA);
     cv::addWeighted(filled, 0.25, image, 0.75, 0, image);
@@ -140,7 +109,7 @@ cv::Mat3b latency_histogram(const std::vector<LatencySamples>& runs, const std::
   }
   for (size_t r = 0; r < runs.size(); ++r) {
     const int y = box.y + 6 + row * static_cast<int>(r);
-    cv::rectangle(image, cv::Rect(box.x + 8, y + 2, 14, 12), kColours[r % std::size(kColours)], cv::FILLED);
+    cv::rectangle(image, cv::Rect(box.x + 8, y + 2, 14, 12), chart::colour(r), cv::FILLED);
     text(image, runs[r].label, {box.x + 28, y + 8}, 0.45, 1, 0, 0.5);
   }
   return image;

@@ -3,7 +3,9 @@
 // a legend.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -12,7 +14,7 @@ namespace doppel::apps {
 
 struct LatencySamples {
   std::string label;       // for the legend
-  std::vector<double> ms;  // one value per frame written
+  std::vector<std::pair<double, int64_t>> ms;  // (milliseconds, frames written with it)
 };
 
 // A BGR chart of about 960 × 560 pixels. Runs without samples appear in the legend only.

@@ -166,6 +166,7 @@ void Pipeline::run_sink() {
       int64_t end = now_ns();
       packet->timings.push_back({id, start, end});
       stats_->record(*packet, end);
+      if (options_.on_written) options_.on_written(*packet, end);
       impl_->cpu_last_write = process_cpu_ns();
       ++written_;
       if (impl_->trace) impl_->trace->add(*packet);

@@ -29,6 +29,9 @@ struct PipelineOptions {
   // end of the stream is passed on, so frames a lookahead holds are still in flight; not when a
   // stop request or an error ended the reading. Where a test holds a run to signal its flush.
   std::function<void()> on_input_end;
+  // Called on the sink's thread after each frame is written, with the time it was (steady clock):
+  // where a long run is sampled as it goes. It must not block.
+  std::function<void(const FramePacket&, int64_t written_ns)> on_written;
 };
 
 enum class StopMode { none, finish, abandon };

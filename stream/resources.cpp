@@ -10,11 +10,14 @@ bool reset_peak_rss() {
   return static_cast<bool>(out << "5" << std::flush);
 }
 
-int64_t peak_rss_bytes() {
+namespace {
+
+// A "Key: N kB" line of /proc/self/status, in bytes; 0 if absent.
+int64_t status_bytes(const std::string& wanted) {
   std::ifstream in("/proc/self/status");
   std::string key;
   while (in >> key) {
-    if (key == "VmHWM:") {
+    if (key == wanted) {
       int64_t kb = 0;
       in >> kb;
       return kb * 1024;
@@ -23,5 +26,11 @@ int64_t peak_rss_bytes() {
   }
   return 0;
 }
+
+}  // namespace
+
+int64_t peak_rss_bytes() { return status_bytes("VmHWM:"); }
+
+int64_t rss_bytes() { return status_bytes("VmRSS:"); }
 
 }  // namespace doppel::stream

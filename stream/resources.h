@@ -1,4 +1,4 @@
-// The process's peak resident memory, per run: Linux keeps a high-water mark (VmHWM) that a run
+// The process's resident memory, now and at its peak per run: Linux keeps a high-water mark (VmHWM) that a run
 // can reset at its start (/proc/self/clear_refs, "5").
 #pragma once
 
@@ -10,5 +10,7 @@ namespace doppel::stream {
 bool reset_peak_rss();
 // The high-water mark in bytes (since the last reset, else since the process started); 0 if unknown.
 int64_t peak_rss_bytes();
+// The resident size now, in bytes; 0 if unknown.
+int64_t rss_bytes();
 
 }  // namespace doppel::stream

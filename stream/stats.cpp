@@ -7,24 +7,82 @@
 
 namespace doppel::stream {
 
+namespace {
+
+constexpr int kBinBits = 8;                   // 256 bins per doubling
+constexpr int64_t kExactBelow = 1 << kBinBits;  // durations below 256 ns have a bin each
+constexpr int kTopExponent = 42;               // 2^42 ns (73 min) and beyond share the last doubling
+constexpr size_t kBinCount = static_cast<size_t>(kTopExponent - kBinBits + 2) << kBinBits;
+
+}  // namespace
+
+size_t Series::bin_of(int64_t ns) {
+  if (ns < kExactBelow) return static_cast<size_t>(std::max<int64_t>(ns, 0));
+  const int exponent = std::min(63 - __builtin_clzll(static_cast<unsigned long long>(ns)), kTopExponent);
+  const int64_t mantissa = std::min<int64_t>((ns >> (exponent - kBinBits)) - kExactBelow, kExactBelow - 1);
+  return static_cast<size_t>((exponent - kBinBits + 1) << kBinBits) + static_cast<size_t>(mantissa);
+}
+
+double Series::middle_of(size_t bin) {
+  if (bin < static_cast<size_t>(kExactBelow)) return static_cast<double>(bin);
+  const int exponent = static_cast<int>(bin >> kBinBits) + kBinBits - 1;
+  const double low = static_cast<double>(kExactBelow + static_cast<int64_t>(bin & (kExactBelow - 1)));
+  return std::ldexp(low + 0.5, exponent - kBinBits);
+}
+
+void Series::add(int64_t ns) {
+  ns = std::max<int64_t>(ns, 0);
+  min_ = count_ == 0 ? ns : std::min(min_, ns);
+  max_ = count_ == 0 ? ns : std::max(max_, ns);
+  sum_ += ns;
+  ++count_;
+  if (bins_.empty() && samples_.size() < kExactSamples) {
+    samples_.push_back(ns);
+    return;
+  }
+  if (bins_.empty()) {
+    bins_.assign(kBinCount, 0);
+    for (int64_t v : samples_) ++bins_[bin_of(v)];
+    samples_ = {};
+  }
+  ++bins_[bin_of(ns)];
+}
+
+std::vector<std::pair<double, int64_t>> Series::distribution() const {
+  std::vector<std::pair<double, int64_t>> out;
+  if (bins_.empty()) {
+    std::vector<int64_t> s = samples_;
+    std::sort(s.begin(), s.end());
+    for (int64_t v : s) out.emplace_back(static_cast<double>(v) / 1e6, 1);
+    return out;
+  }
+  for (size_t b = 0; b < bins_.size(); ++b)
+    if (bins_[b] > 0) {
+      const double v = std::clamp(middle_of(b), static_cast<double>(min_), static_cast<double>(max_));
+      out.emplace_back(v / 1e6, bins_[b]);
+    }
+  return out;
+}
+
 Percentiles Series::summary() const {
   Percentiles p;
-  p.count = samples_.size();
-  if (samples_.empty()) return p;
-  std::vector<int64_t> s = samples_;
-  std::sort(s.begin(), s.end());
-  // Nearest-rank percentiles: the reported value is one that was actually observed.
+  p.count = count_;
+  if (count_ == 0) return p;
+  const std::vector<std::pair<double, int64_t>> d = distribution();
+  // Nearest-rank percentiles: the reported value is one that was observed (or its bin's).
   auto rank = [&](double q) {
-    size_t k = static_cast<size_t>(std::ceil(q * static_cast<double>(s.size())));
-    return static_cast<double>(s[std::clamp<size_t>(k, 1, s.size()) - 1]) / 1e6;
+    const auto k = static_cast<int64_t>(std::clamp<double>(std::ceil(q * static_cast<double>(count_)), 1,
+                                                           static_cast<double>(count_)));
+    int64_t seen = 0;
+    for (const auto& [ms, n] : d)
+      if ((seen += n) >= k) return ms;
+    return d.back().first;
   };
   p.p50 = rank(0.50);
   p.p95 = rank(0.95);
   p.p99 = rank(0.99);
-  p.max = static_cast<double>(s.back()) / 1e6;
-  double sum = 0;
-  for (auto v : s) sum += static_cast<double>(v);
-  p.mean = sum / static_cast<double>(s.size()) / 1e6;
+  p.max = static_cast<double>(max_) / 1e6;
+  p.mean = static_cast<double>(sum_) / static_cast<double>(count_) / 1e6;
   return p;
 }
 
@@ -34,8 +92,13 @@ RunStats::RunStats(std::vector<std::string> stage_names)
       hops_(names_.empty() ? 0 : names_.size() - 1) {}
 
 void RunStats::record(const FramePacket& packet, int64_t written_ns) {
-  ++frames_out_;
-  written_ns_.push_back(written_ns);
+  if (frames_out_++ == 0) first_written_ns_ = written_ns;
+  if (recent_written_ns_.size() < kRecentWrites) {
+    recent_written_ns_.push_back(written_ns);
+  } else {
+    recent_written_ns_[recent_next_] = written_ns;
+    recent_next_ = (recent_next_ + 1) % kRecentWrites;
+  }
   last_capture_ns_ = packet.capture_ns;
   if (packet.status == PacketStatus::failed) ++frames_failed_;
   latency_.add(written_ns - packet.capture_ns);
@@ -72,13 +135,19 @@ double RunStats::stage_cpu_ms_per_frame(size_t i) const {
 }
 
 double RunStats::steady_fps() const {
-  if (written_ns_.size() < 2) return 0.0;
-  const int64_t first = written_ns_.front();
-  const auto steady_end = std::upper_bound(written_ns_.begin(), written_ns_.end(), last_capture_ns_);
-  const auto in_span = steady_end - written_ns_.begin();
+  if (frames_out_ < 2) return 0.0;
+  // The writes up to the last capture: all but those among the recent ones that came after it.
+  int64_t after = 0, last = first_written_ns_;
+  for (int64_t w : recent_written_ns_) {
+    if (w > last_capture_ns_)
+      ++after;
+    else
+      last = std::max(last, w);
+  }
+  const int64_t in_span = frames_out_ - after;
   if (in_span < 2) return fps();
-  const int64_t last = *(steady_end - 1);
-  return last > first ? static_cast<double>(in_span - 1) * 1e9 / static_cast<double>(last - first) : 0.0;
+  return last > first_written_ns_ ? static_cast<double>(in_span - 1) * 1e9 / static_cast<double>(last - first_written_ns_)
+                                  : 0.0;
 }
 
 namespace {

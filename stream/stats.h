@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -18,16 +19,31 @@ struct Percentiles {
   size_t count = 0;
 };
 
-// Durations in nanoseconds; summarised in milliseconds.
+// Durations in nanoseconds; summarised in milliseconds. Every sample is kept up to kExactSamples
+// (two minutes and more at 30 fps: tests, file runs and short live runs are summarised exactly);
+// beyond that they are counted in bins 1/256 of a doubling wide, so that an hour-long live run's
+// memory stays flat. Percentiles are then within 0.2 % of the nearest-rank sample (its bin's middle,
+// kept inside the smallest and largest seen); count, mean and max stay exact.
 class Series {
  public:
-  void add(int64_t ns) { samples_.push_back(ns); }
+  static constexpr size_t kExactSamples = 4096;
+
+  void add(int64_t ns);
   Percentiles summary() const;
-  size_t size() const { return samples_.size(); }
-  const std::vector<int64_t>& samples() const { return samples_; }
+  size_t size() const { return count_; }
+  // The samples as (milliseconds, how many) in ascending order: each one while exact, then each
+  // non-empty bin's middle.
+  std::vector<std::pair<double, int64_t>> distribution() const;
 
  private:
-  std::vector<int64_t> samples_;
+  // The bin of a duration and the middle of a bin, in nanoseconds.
+  static size_t bin_of(int64_t ns);
+  static double middle_of(size_t bin);
+
+  std::vector<int64_t> samples_;  // while exact
+  std::vector<int64_t> bins_;     // counts, once beyond kExactSamples
+  size_t count_ = 0;
+  int64_t sum_ = 0, min_ = 0, max_ = 0;
 };
 
 class RunStats {
@@ -79,7 +95,12 @@ class RunStats {
   int64_t frames_in_ = 0, frames_out_ = 0, frames_failed_ = 0, wall_ns_ = 0;
   int64_t cpu_ns_ = 0, peak_rss_ = 0;
   std::vector<int64_t> stage_cpu_ns_;
-  std::vector<int64_t> written_ns_;  // steady clock, in output order
+  // Steady-clock times of the first write and of the last kRecentWrites (a ring, oldest at
+  // `recent_next_` once full): enough for steady_fps() while fewer frames than that are in flight.
+  static constexpr size_t kRecentWrites = 4096;
+  int64_t first_written_ns_ = 0;
+  std::vector<int64_t> recent_written_ns_;
+  size_t recent_next_ = 0;
   int64_t last_capture_ns_ = 0;      // of the last frame written
   std::map<std::string, int64_t> drops_;
   Series latency_;

@@ -2,6 +2,9 @@
 // pipeline, once per lookahead, and reports each run; bad flags fail before any run starts.
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <gmock/gmock.h>
@@ -73,6 +76,59 @@ TEST_F(BenchLatencyCli, ReportsEveryLookaheadsRun) {
   ASSERT_FALSE(png.empty());
   EXPECT_EQ(png.cols, 960);
   EXPECT_EQ(png.rows, 560);
+}
+
+
+// --sample-every: a row of the run so far every interval, every frame's latency, and the chart.
+TEST_F(BenchLatencyCli, SamplesALongRunAsItGoes) {
+  TempDir dir;
+  const fs::path report = dir / "report";
+  const Shell r = sh(bench("--fps 10 --seconds 3 --lookahead 0 --sample-every 1 --report " + quote(report.string())), dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream in(report / "latency.json");
+  const nlohmann::json run = nlohmann::json::parse(in)["runs"][0];
+
+  std::ifstream rows(report / "timeline_L0.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(rows, line));
+  EXPECT_EQ(line, "seconds,offered,written,dropped,rss_mb,cpu_seconds,cpu_percent,frames,latency_p50_ms,"
+                  "latency_p95_ms,latency_max_ms");
+  std::vector<std::vector<double>> table;
+  while (std::getline(rows, line)) {
+    std::vector<double> cells;
+    std::stringstream cut(line);
+    for (std::string cell; std::getline(cut, cell, ',');) cells.push_back(std::stod(cell));
+    ASSERT_EQ(cells.size(), 11u) << line;
+    table.push_back(cells);
+  }
+  ASSERT_GE(table.size(), 3u);  // at 1, 2 (and 3) s, and once more when the run ends
+  double frames = 0;
+  for (size_t i = 0; i < table.size(); ++i) {
+    EXPECT_GT(table[i][0], i > 0 ? table[i - 1][0] : 0.0);  // seconds rise
+    if (i > 0) {
+      EXPECT_GE(table[i][2], table[i - 1][2]);  // written so far never falls
+    }
+    EXPECT_GT(table[i][4], 50);  // resident MB: the models are loaded
+    if (table[i][7] > 0) {
+      EXPECT_LE(table[i][8], table[i][9]);  // p50 <= p95
+    }
+    frames += table[i][7];
+  }
+  EXPECT_EQ(table.back()[2], run["kept"].get<double>());
+  EXPECT_EQ(frames, run["kept"].get<double>());
+
+  std::ifstream per_frame(report / "timeline_L0_frames.csv");
+  int lines = -1;  // the header
+  while (std::getline(per_frame, line)) ++lines;
+  EXPECT_EQ(lines, run["kept"].get<int>());
+  const cv::Mat png = cv::imread((report / "timeline_L0.png").string());
+  ASSERT_FALSE(png.empty());
+  EXPECT_EQ(png.cols, 960);
+  EXPECT_EQ(png.rows, 720);
+
+  const Shell bad = sh(bench("--seconds 1 --sample-every 1"), dir);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--sample-every: needs --report"));
 }
 
 }  // namespace

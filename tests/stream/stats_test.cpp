@@ -1,5 +1,10 @@
 #include "stream/stats.h"
 
+#include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -17,6 +22,44 @@ TEST(Series, NearestRankPercentiles) {
   EXPECT_DOUBLE_EQ(p.max, 100.0);
   EXPECT_DOUBLE_EQ(p.mean, 50.5);
   EXPECT_EQ(Series().summary().count, 0u);
+}
+
+// Beyond kExactSamples the samples are counted in bins: percentiles within 0.2 % of the exact
+// nearest-rank ones, count, max and mean exact, and the distribution still sums to the count.
+TEST(Series, ManySamplesAreSummarisedWithinTheBinWidth) {
+  Series s;
+  std::vector<int64_t> all;
+  for (int64_t i = 0; i < 50'000; ++i) {
+    const int64_t ns = 200'000 + (i * 7919) % 50'000 * 20'000 + i % 3;  // 0.2 ms to 1 s, shuffled
+    s.add(ns);
+    all.push_back(ns);
+  }
+  std::sort(all.begin(), all.end());
+  const Percentiles p = s.summary();
+  EXPECT_EQ(p.count, all.size());
+  for (auto [q, got] : {std::pair{0.50, p.p50}, {0.95, p.p95}, {0.99, p.p99}}) {
+    const double exact = static_cast<double>(all[static_cast<size_t>(std::ceil(q * all.size())) - 1]) / 1e6;
+    EXPECT_NEAR(got, exact, 0.002 * exact) << "p" << 100 * q;
+  }
+  EXPECT_DOUBLE_EQ(p.max, static_cast<double>(all.back()) / 1e6);
+  double sum = 0;
+  for (int64_t v : all) sum += static_cast<double>(v);
+  EXPECT_NEAR(p.mean, sum / all.size() / 1e6, 1e-9);
+  int64_t counted = 0;
+  double previous = -1;
+  for (const auto& [ms, n] : s.distribution()) {
+    EXPECT_GT(ms, previous);
+    EXPECT_GE(ms, static_cast<double>(all.front()) / 1e6);
+    EXPECT_LE(ms, static_cast<double>(all.back()) / 1e6);
+    previous = ms;
+    counted += n;
+  }
+  EXPECT_EQ(counted, 50'000);
+  // Durations below 256 ns and the same few values over and over stay exact.
+  Series small;
+  for (int i = 0; i < 10'000; ++i) small.add(i % 2 ? 100 : 200);
+  EXPECT_DOUBLE_EQ(small.summary().p50, 100e-6);
+  EXPECT_DOUBLE_EQ(small.summary().p95, 200e-6);
 }
 
 TEST(RunStats, LatencyStagesAndHopsFromTimings) {
@@ -63,6 +106,12 @@ TEST(RunStats, SteadyFpsLeavesOutTheStartAndTheFlush) {
   RunStats one({"source", "sink"});
   record(one, 0, kMs);
   EXPECT_EQ(one.steady_fps(), 0.0);
+  // An hour at 30 fps, 25 frames behind, the last 25 flushed at once: as exact as a short run.
+  RunStats hour({"source", "sink"});
+  const int64_t frame = kMs * 100 / 3, frames = 108'000;
+  for (int64_t i = 0; i < frames; ++i)
+    record(hour, i * frame, i < frames - 25 ? (i + 25) * frame : frames * frame + i);
+  EXPECT_NEAR(hour.steady_fps(), 30.0, 1e-6);
 }
 
 }  // namespace
