@@ -16,6 +16,8 @@ debian_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libonnx-dev libprotobuf-dev protobuf-compiler
   ccache ffmpeg v4l-utils ca-certificates
+  # the throughput and soak scripts summarise their runs with Python (standard library only)
+  python3
   # Slurm, for the tests of `--slurm` on a real one-node cluster (scripts/slurm-local.sh)
   munge slurmctld slurmd slurm-client
 )
