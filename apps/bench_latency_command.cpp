@@ -44,7 +44,7 @@ namespace fs = std::filesystem;
 constexpr double kLiveFraction = 0.98;
 
 struct BenchOptions {
-  std::string input, target, output = "null", report;
+  std::string input, target, output = "null", report, trace;
   double fps = 0;  // 0: the input's own rate
   double seconds = 60;
   double sample_every = 0;  // seconds; 0: no samples during the runs
@@ -296,6 +296,8 @@ void bench(const BenchOptions& o) {
     options.drop_when_full = true;
     options.pace = !input.live;  // a camera paces itself
     options.max_frames = frames;
+    if (!o.trace.empty())
+      options.trace_path = lookaheads.size() > 1 ? fmt::format("{}.L{}.json", o.trace, lookahead) : o.trace;
     std::optional<RunSampler> sampler;
     if (o.sample_every > 0) {
       sampler.emplace(fs::path(o.report) / fmt::format("timeline_L{}", lookahead),
@@ -362,6 +364,9 @@ void add_bench_latency_command(CLI::App& root) {
                   "the interval's frames), each frame's latency in DIR/timeline_L<lookahead>_frames.csv, and "
                   "the chart DIR/timeline_L<lookahead>.png at the end: what a soak reads")
       ->check(positive);
+  cmd->add_option("--trace", opts->trace,
+                  "Write a Chrome trace-event JSON (open in Perfetto) with one slice per frame per stage; with "
+                  "several lookaheads, FILE.L<lookahead>.json for each");
   cmd->add_option("--report", opts->report,
                   "Write DIR/latency.json (the figures and each run's full stats), DIR/latency.md (the tables) and "
                   "DIR/latency_histogram.png (end-to-end latency per lookahead); DIR is created");

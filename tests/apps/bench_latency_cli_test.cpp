@@ -79,14 +79,25 @@ TEST_F(BenchLatencyCli, ReportsEveryLookaheadsRun) {
 }
 
 
-// --sample-every: a row of the run so far every interval, every frame's latency, and the chart.
+// --sample-every: a row of the run so far every interval, every frame's latency, and the chart;
+// --trace beside it.
 TEST_F(BenchLatencyCli, SamplesALongRunAsItGoes) {
   TempDir dir;
   const fs::path report = dir / "report";
-  const Shell r = sh(bench("--fps 10 --seconds 3 --lookahead 0 --sample-every 1 --report " + quote(report.string())), dir);
+  const fs::path trace = dir / "trace.json";
+  const Shell r = sh(bench("--fps 10 --seconds 3 --lookahead 0 --sample-every 1 --report " + quote(report.string()) +
+                           " --trace " + quote(trace.string())),
+                     dir);
   ASSERT_EQ(r.status, 0) << r.err;
   std::ifstream in(report / "latency.json");
   const nlohmann::json run = nlohmann::json::parse(in)["runs"][0];
+  // --trace: a slice per frame written in each stage's track, the sink's included.
+  std::ifstream trace_in(trace);
+  const nlohmann::json events = nlohmann::json::parse(trace_in)["traceEvents"];
+  int sink_slices = 0;
+  for (const auto& e : events)
+    if (e["ph"] == "X" && e["name"].get<std::string>().rfind("sink #", 0) == 0) ++sink_slices;
+  EXPECT_EQ(sink_slices, run["kept"].get<int>());
 
   std::ifstream rows(report / "timeline_L0.csv");
   std::string line;
