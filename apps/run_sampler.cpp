@@ -14,19 +14,21 @@ namespace doppel::apps {
 
 namespace {
 
-std::ofstream create(const std::filesystem::path& path, const char* header) {
+std::ofstream create(const std::filesystem::path& path, const std::string& header) {
   std::ofstream out(path);
   if (!(out << header << '\n')) throw OutputError(path.string() + ": cannot write the run's samples");
   return out;
 }
 
+constexpr const char* kColumns =
+    "seconds,offered,written,dropped,rss_mb,cpu_seconds,cpu_percent,frames,latency_p50_ms,latency_p95_ms,"
+    "latency_max_ms";
+
 }  // namespace
 
 RunSampler::RunSampler(std::filesystem::path prefix, std::string title, double interval_seconds)
     : prefix_(std::move(prefix)), title_(std::move(title)), interval_(interval_seconds) {
-  rows_ = create(prefix_.string() + ".csv",
-                 "seconds,offered,written,dropped,rss_mb,cpu_seconds,cpu_percent,frames,latency_p50_ms,"
-                 "latency_p95_ms,latency_max_ms");
+  rows_ = create(prefix_.string() + ".csv", kColumns);
   frames_ = create(prefix_.string() + "_frames.csv", "written_seconds,latency_ms");
 }
 
@@ -37,8 +39,14 @@ void RunSampler::written(const FramePacket& packet, int64_t written_ns) {
 
 void RunSampler::run(std::stop_token stop, const stream::Pipeline& pipeline) {
   try {
+    // Written again now that the pipeline's threads are known (the constructor's file only
+    // proved that it can be written, before the run).
+    std::string header = kColumns;
+    for (const std::string& name : pipeline.stats().stage_names()) header += ",cpu_ms_" + name;
+    rows_ = create(prefix_.string() + ".csv", header);
     start_ns_ = last_ns_ = now_ns();
     last_cpu_ns_ = process_cpu_ns();
+    last_thread_cpu_ = pipeline.progress().thread_cpu_ns;
     std::mutex mutex;
     std::condition_variable_any tick;
     std::unique_lock lock(mutex);
@@ -83,9 +91,17 @@ void RunSampler::sample(const stream::Pipeline& pipeline) {
   row.latency_p50_ms = l.p50;
   row.latency_p95_ms = l.p95;
   row.latency_max_ms = l.max;
-  rows_ << fmt::format("{:.1f},{},{},{},{:.1f},{:.2f},{:.1f},{},{:.1f},{:.1f},{:.1f}\n", row.seconds, row.offered,
+  rows_ << fmt::format("{:.1f},{},{},{},{:.1f},{:.2f},{:.1f},{},{:.1f},{:.1f},{:.1f}", row.seconds, row.offered,
                        row.written, row.dropped, row.rss_mb, row.cpu_seconds, row.cpu_percent, row.frames,
                        row.latency_p50_ms, row.latency_p95_ms, row.latency_max_ms);
+  // Each thread's CPU over the interval, per frame written in it: which stage a stall is in.
+  for (size_t i = 0; i < p.thread_cpu_ns.size(); ++i) {
+    const int64_t before = i < last_thread_cpu_.size() ? last_thread_cpu_[i] : 0;
+    const double ms = static_cast<double>(p.thread_cpu_ns[i] - before) / 1e6;
+    rows_ << fmt::format(",{:.2f}", row.frames > 0 ? ms / static_cast<double>(row.frames) : 0.0);
+  }
+  rows_ << '\n';
+  last_thread_cpu_ = p.thread_cpu_ns;
   rows_.flush();
   frames_.flush();
   if (!rows_ || !frames_) throw OutputError(prefix_.string() + ".csv: cannot write the run's samples");

@@ -1,5 +1,6 @@
 // A long live run sampled as it goes (`bench-latency --sample-every`): every interval a row of
-// PREFIX.csv (apps/timeline_chart.h's TimelineRow), every frame's latency in PREFIX_frames.csv,
+// PREFIX.csv (apps/timeline_chart.h's TimelineRow, then each pipeline thread's CPU ms per frame
+// written in the interval, cpu_ms_<stage>), every frame's latency in PREFIX_frames.csv,
 // and when the run ends the chart PREFIX.png. What a soak needs to show that memory, CPU and
 // latency hold steady over an hour; it keeps nothing that grows with the run.
 #pragma once
@@ -39,6 +40,7 @@ class RunSampler {
   std::string title_;
   double interval_;
   int64_t start_ns_ = 0, last_ns_ = 0, last_cpu_ns_ = 0;
+  std::vector<int64_t> last_thread_cpu_;  // each pipeline thread's CPU at the last row
   std::ofstream rows_, frames_;
   std::vector<TimelineRow> timeline_;  // a row per interval: 360 in an hour at 10 s
   std::mutex mutex_;

@@ -29,6 +29,10 @@ struct Pipeline::Impl {
   // each thread's own CPU, index as the stats' names. Read after the threads have joined.
   int64_t cpu_first_read = 0, cpu_last_write = 0;
   std::vector<int64_t> thread_cpu;
+  // The same, as each thread last published it (after each frame), for progress() during the run.
+  std::unique_ptr<std::atomic<int64_t>[]> cpu_so_far;
+  size_t threads = 0;
+  void publish_cpu(size_t i) { cpu_so_far[i].store(thread_cpu_ns(), std::memory_order_relaxed); }
 };
 
 Pipeline::Pipeline(std::unique_ptr<io::Source> source, std::vector<std::unique_ptr<Stage>> stages,
@@ -38,6 +42,9 @@ Pipeline::Pipeline(std::unique_ptr<io::Source> source, std::vector<std::unique_p
       sink_(std::move(sink)),
       options_(std::move(options)),
       impl_(std::make_unique<Impl>()) {
+  impl_->threads = stages_.size() + 2;
+  impl_->cpu_so_far = std::make_unique<std::atomic<int64_t>[]>(impl_->threads);
+  for (size_t i = 0; i < impl_->threads; ++i) impl_->cpu_so_far[i].store(0);
   std::vector<std::string> names{"source"};
   for (const auto& s : stages_) names.push_back(s->name());
   names.push_back("sink");
@@ -58,7 +65,11 @@ void Pipeline::request_stop(StopMode mode) {
   if (mode == StopMode::abandon) abort_.store(true);
 }
 
-Progress Pipeline::progress() const { return {offered_.load(), dropped_.load(), written_.load()}; }
+Progress Pipeline::progress() const {
+  Progress p{offered_.load(), dropped_.load(), written_.load(), {}};
+  for (size_t i = 0; i < impl_->threads; ++i) p.thread_cpu_ns.push_back(impl_->cpu_so_far[i].load(std::memory_order_relaxed));
+  return p;
+}
 
 void Pipeline::fail(const Error& e, EndReason reason) {
   std::lock_guard lock(impl_->error_mutex);
@@ -101,6 +112,7 @@ void Pipeline::run_source() {
       packet->timings.push_back({0, start, end});
       ++impl_->frames_in;
       ++offered_;
+      impl_->publish_cpu(0);
       if (drop) {
         if (!out.try_push(packet)) {
           ++impl_->drops["queue_full"];
@@ -119,6 +131,7 @@ void Pipeline::run_source() {
     fail(Error(ExitCode::failure, std::string("source: ") + e.what()), EndReason::error);
   }
   impl_->thread_cpu.front() = thread_cpu_ns();
+  impl_->publish_cpu(0);
   out.push(nullptr, abort_);
 }
 
@@ -142,6 +155,7 @@ void Pipeline::run_stage(size_t i) {
       }
       packet->timings.push_back({id, now_ns(), 0});
       stage.process(std::move(packet), emit);
+      impl_->publish_cpu(i);
     }
   } catch (const Error& e) {
     fail(e, EndReason::error);
@@ -151,6 +165,7 @@ void Pipeline::run_stage(size_t i) {
     request_stop(StopMode::abandon);
   }
   impl_->thread_cpu[i] = thread_cpu_ns();
+  impl_->publish_cpu(i);
   out.push(nullptr, abort_);
 }
 
@@ -169,6 +184,7 @@ void Pipeline::run_sink() {
       if (options_.on_written) options_.on_written(*packet, end);
       impl_->cpu_last_write = process_cpu_ns();
       ++written_;
+      impl_->publish_cpu(stages_.size() + 1);
       if (impl_->trace) impl_->trace->add(*packet);
       packet.reset();
     }
@@ -184,6 +200,7 @@ void Pipeline::run_sink() {
     request_stop(StopMode::abandon);
   }
   impl_->thread_cpu.back() = thread_cpu_ns();
+  impl_->publish_cpu(stages_.size() + 1);
 }
 
 RunResult Pipeline::run() {

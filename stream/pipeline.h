@@ -44,6 +44,9 @@ struct Progress {
   int64_t offered = 0;  // frames read from the source
   int64_t dropped = 0;  // lost at the source: the first queue was full, or the device skipped them
   int64_t written = 0;  // reached the output
+  // Each pipeline thread's own CPU time so far (source, each stage, sink, as the stats' names),
+  // nanoseconds, as of the last frame it handled.
+  std::vector<int64_t> thread_cpu_ns;
 };
 
 struct RunResult {

@@ -103,17 +103,18 @@ TEST_F(BenchLatencyCli, SamplesALongRunAsItGoes) {
   std::string line;
   ASSERT_TRUE(std::getline(rows, line));
   EXPECT_EQ(line, "seconds,offered,written,dropped,rss_mb,cpu_seconds,cpu_percent,frames,latency_p50_ms,"
-                  "latency_p95_ms,latency_max_ms");
+                  "latency_p95_ms,latency_max_ms,cpu_ms_source,cpu_ms_detect,cpu_ms_fit,cpu_ms_retarget,"
+                  "cpu_ms_render,cpu_ms_sink");
   std::vector<std::vector<double>> table;
   while (std::getline(rows, line)) {
     std::vector<double> cells;
     std::stringstream cut(line);
     for (std::string cell; std::getline(cut, cell, ',');) cells.push_back(std::stod(cell));
-    ASSERT_EQ(cells.size(), 11u) << line;
+    ASSERT_EQ(cells.size(), 17u) << line;
     table.push_back(cells);
   }
   ASSERT_GE(table.size(), 3u);  // at 1, 2 (and 3) s, and once more when the run ends
-  double frames = 0;
+  double frames = 0, detect_cpu = 0;
   for (size_t i = 0; i < table.size(); ++i) {
     EXPECT_GT(table[i][0], i > 0 ? table[i - 1][0] : 0.0);  // seconds rise
     if (i > 0) {
@@ -123,8 +124,11 @@ TEST_F(BenchLatencyCli, SamplesALongRunAsItGoes) {
     if (table[i][7] > 0) {
       EXPECT_LE(table[i][8], table[i][9]);  // p50 <= p95
     }
+    for (size_t c = 11; c < 17; ++c) EXPECT_GE(table[i][c], 0) << "column " << c;
     frames += table[i][7];
+    detect_cpu = std::max(detect_cpu, table[i][12]);
   }
+  EXPECT_GT(detect_cpu, 0);  // each stage's own CPU per frame: Detect's is never nothing
   EXPECT_EQ(table.back()[2], run["kept"].get<double>());
   EXPECT_EQ(frames, run["kept"].get<double>());
 
