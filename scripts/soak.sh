@@ -2,8 +2,9 @@
 # The soak: the bundled dance clip (1080p30, decoded once to y4m, as a camera delivers raw frames)
 # played as a live camera, looped, through the whole pipeline with a target built from an A-pose
 # photo, the live preset and retarget lookahead 15, for SECONDS; `doppel bench-latency
-# --sample-every 10` samples resident memory, CPU and latency every 10 s (OUT/timeline_L15.csv,
-# every frame's latency in OUT/timeline_L15_frames.csv, the chart OUT/timeline_L15.png). Then
+# --sample-every 10` samples resident memory, CPU (the process's and each stage's) and latency
+# every 10 s (OUT/timeline_L15.csv, every frame's latency in OUT/timeline_L15_frames.csv, the
+# chart OUT/timeline_L15.png). Then
 # OUT/soak.md: resident growth after the first minute (the median of the last ten minutes' samples
 # against that of the ten after the first minute), the p95 latency of the first and the last ten
 # minutes, every drop by reason. Runs of 20 minutes and more are held to the checks
