@@ -14,9 +14,9 @@ namespace doppel::apps {
 
 namespace {
 
-std::ofstream create(const std::filesystem::path& path, const std::string& header) {
+std::ofstream create(const std::filesystem::path& path) {
   std::ofstream out(path);
-  if (!(out << header << '\n')) throw OutputError(path.string() + ": cannot write the run's samples");
+  if (!out) throw OutputError(path.string() + ": cannot write the run's samples");
   return out;
 }
 
@@ -28,8 +28,9 @@ constexpr const char* kColumns =
 
 RunSampler::RunSampler(std::filesystem::path prefix, std::string title, double interval_seconds)
     : prefix_(std::move(prefix)), title_(std::move(title)), interval_(interval_seconds) {
-  rows_ = create(prefix_.string() + ".csv", kColumns);
-  frames_ = create(prefix_.string() + "_frames.csv", "written_seconds,latency_ms");
+  rows_ = create(prefix_.string() + ".csv");
+  frames_ = create(prefix_.string() + "_frames.csv");
+  frames_ << "written_seconds,latency_ms\n";
 }
 
 void RunSampler::written(const FramePacket& packet, int64_t written_ns) {
@@ -39,11 +40,10 @@ void RunSampler::written(const FramePacket& packet, int64_t written_ns) {
 
 void RunSampler::run(std::stop_token stop, const stream::Pipeline& pipeline) {
   try {
-    // Written again now that the pipeline's threads are known (the constructor's file only
-    // proved that it can be written, before the run).
-    std::string header = kColumns;
-    for (const std::string& name : pipeline.stats().stage_names()) header += ",cpu_ms_" + name;
-    rows_ = create(prefix_.string() + ".csv", header);
+    // The header names the pipeline's threads, known once it exists.
+    rows_ << kColumns;
+    for (const std::string& name : pipeline.stats().stage_names()) rows_ << ",cpu_ms_" << name;
+    rows_ << '\n';
     start_ns_ = last_ns_ = now_ns();
     last_cpu_ns_ = process_cpu_ns();
     last_thread_cpu_ = pipeline.progress().thread_cpu_ns;

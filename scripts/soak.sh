@@ -18,12 +18,7 @@ if (($# < 1)); then
   exit 2
 fi
 seconds="$1"; build="${2:-build/release}"; out="${3:-out/soak}"
-shared="${DOPPEL_SHARED:-$(cd "$(dirname "$0")/../.." && pwd)/shared}"
-doppel="$build/bin/doppel"
-mkdir -p "$out"
-work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
-echo "soak: building the target from apose/iper_001_11_1_0000.jpg" >&2
-"$doppel" build-target -q --input "$shared/data/real/apose/iper_001_11_1_0000.jpg" --out "$work/t.doppel" 2>/dev/null
+source "$(dirname "$0")/bench_setup.sh" soak
 ffmpeg -v error -y -i "$shared/data/real/dance_1080p30.mp4" -f yuv4mpegpipe -pix_fmt yuv420p "$work/in.y4m"
 echo "soak: ${seconds} s live at 1080p30, lookahead 15, sampled every 10 s" >&2
 "$doppel" bench-latency -q -i "$work/in.y4m" --target "$work/t.doppel" --config "$(dirname "$0")/../configs/live.toml" \

@@ -11,12 +11,7 @@
 set -euo pipefail
 build="${1:-build/release}"; out="${2:-out/bench}"
 if (($# > 2)); then heights=("${@:3}"); else heights=(1080 720 540); fi
-shared="${DOPPEL_SHARED:-$(cd "$(dirname "$0")/../.." && pwd)/shared}"
-doppel="$build/bin/doppel"
-mkdir -p "$out"
-work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
-echo "throughput: building the target from apose/iper_001_11_1_0000.jpg" >&2
-"$doppel" build-target -q --input "$shared/data/real/apose/iper_001_11_1_0000.jpg" --out "$work/t.doppel" 2>/dev/null
+source "$(dirname "$0")/bench_setup.sh" throughput
 table="$out/throughput.md" live="$out/live.md"
 live_seconds="${LIVE_SECONDS:-60}"
 preset="$(dirname "$0")/../configs/live.toml"
