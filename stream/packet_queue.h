@@ -24,6 +24,8 @@ class PacketQueue {
   bool pop(PacketPtr& packet, const std::atomic<bool>& abort);
 
   size_t capacity() const { return queue_.max_capacity(); }
+  // Packets waiting, as of some moment during the call (exact when neither end is moving).
+  size_t size() const { return queue_.size_approx(); }
 
  private:
   moodycamel::BlockingReaderWriterCircularBuffer<PacketPtr> queue_;

@@ -33,6 +33,10 @@ struct Pipeline::Impl {
   std::unique_ptr<std::atomic<int64_t>[]> cpu_so_far;
   size_t threads = 0;
   void publish_cpu(size_t i) { cpu_so_far[i].store(thread_cpu_ns(), std::memory_order_relaxed); }
+  // No queue holds more than the packet just pushed: the stages have caught up.
+  bool drained() const {
+    return std::all_of(queues.begin(), queues.end(), [](const auto& q) { return q->size() <= 1; });
+  }
 };
 
 Pipeline::Pipeline(std::unique_ptr<io::Source> source, std::vector<std::unique_ptr<Stage>> stages,
@@ -84,6 +88,7 @@ void Pipeline::run_source() {
   const bool drop = options_.drop_when_full || options_.pace;
   const double period_ns = info.fps.valid() ? 1e9 / info.fps.value() : 0.0;
   int64_t index = 0;
+  bool backlog = false;  // frames were dropped since memory was last handed back
   impl_->cpu_first_read = process_cpu_ns();
   try {
     while (!stop_reading_.load() && (options_.max_frames < 0 || index < options_.max_frames)) {
@@ -117,6 +122,11 @@ void Pipeline::run_source() {
         if (!out.try_push(packet)) {
           ++impl_->drops["queue_full"];
           ++dropped_;
+          backlog = true;
+        } else if (backlog && impl_->drained()) {
+          // The backlog's frames are freed: give their pages back, or they stay resident.
+          release_free_memory();
+          backlog = false;
         }
       } else if (!out.push(std::move(packet), abort_)) {
         break;

@@ -1,5 +1,7 @@
 #include "stream/resources.h"
 
+#include <malloc.h>
+
 #include <fstream>
 #include <string>
 
@@ -32,5 +34,7 @@ int64_t status_bytes(const std::string& wanted) {
 int64_t peak_rss_bytes() { return status_bytes("VmHWM:"); }
 
 int64_t rss_bytes() { return status_bytes("VmRSS:"); }
+
+void release_free_memory() { malloc_trim(0); }
 
 }  // namespace doppel::stream

@@ -12,5 +12,9 @@ bool reset_peak_rss();
 int64_t peak_rss_bytes();
 // The resident size now, in bytes; 0 if unknown.
 int64_t rss_bytes();
+// Hands the allocator's free pages back to the system (glibc's malloc_trim). glibc keeps the pages
+// of freed frames in its heaps for later allocations, so without this a backlog's frames would stay
+// resident for the rest of the run.
+void release_free_memory();
 
 }  // namespace doppel::stream

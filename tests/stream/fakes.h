@@ -27,9 +27,9 @@ inline int64_t frame_number(const cv::Mat& m) {
 
 class NumberedSource : public io::Source {
  public:
-  NumberedSource(int64_t frames, bool live = false) : frames_(frames) {
-    info_.width = 32;
-    info_.height = 24;
+  NumberedSource(int64_t frames, bool live = false, int width = 32, int height = 24) : frames_(frames) {
+    info_.width = width;
+    info_.height = height;
     info_.fps = {1000, 1};
     info_.live = live;
     info_.description = "numbered";

@@ -112,6 +112,61 @@ TEST(Pipeline, LiveSourceDropsWhenTheFirstQueueIsFull) {
   EXPECT_EQ(progress.written, p.stats().frames_out());
 }
 
+class PassStage : public MapStage {
+ public:
+  std::string name() const override { return "pass"; }
+  void process(FramePacket&) override {}
+};
+
+// glibc keeps freed frames' pages in its heaps; a live run hands them back once a backlog has
+// drained, so a transient overload does not leave the process larger for the rest of the run.
+// The sanitizers' allocators hold freed memory on purpose (ASan's quarantine), so only a plain
+// build can see it.
+TEST(Pipeline, LiveRunHandsABacklogsMemoryBackOnceItHasDrained) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "the sanitizer's allocator keeps freed memory";
+#endif
+  constexpr int64_t kFrames = 200, kBacklog = 60;
+  constexpr size_t kCapacity = 8;
+  constexpr double kFrameMb = 1920.0 * 1080 * 3 / (1 << 20);
+  auto source = std::make_unique<NumberedSource>(kFrames, /*live=*/true, 1920, 1080);
+  auto sink = std::make_unique<CollectSink>();
+  auto* out = sink.get();
+  testing::Gate backlogged;
+  double backlog_mb = 0, last_mb = 0;
+  // Each read also leaves a small block alive between the frames, as a real source's thread does
+  // (packets, decoder state): the heap cannot shrink from its top, only hand back pages inside.
+  std::vector<std::unique_ptr<char[]>> kept;
+  kept.reserve(kFrames);
+  // A long-running process has freed a frame-sized block before (the first frames it dropped or
+  // wrote), and glibc has since taken frames from its heaps rather than from fresh mappings.
+  {
+    std::vector<char> once(static_cast<size_t>(2 * kFrameMb * (1 << 20)), 1);
+  }
+  // The sink stalls on frame 0 until both queues are full and frames are being dropped; then the
+  // source slows to a camera's pace, so the stages catch up.
+  source->before_read = [&](int64_t i) {
+    kept.push_back(std::make_unique<char[]>(64));
+    if (i == kBacklog) backlogged.open();
+    if (i > kBacklog) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  };
+  out->on_write = [&](int64_t i) {
+    if (i == 0) {
+      backlogged.wait();
+      backlog_mb = static_cast<double>(rss_bytes()) / (1 << 20);
+    }
+    if (i == kFrames - 1) last_mb = static_cast<double>(rss_bytes()) / (1 << 20);
+  };
+  std::vector<std::unique_ptr<Stage>> stages;
+  stages.push_back(std::make_unique<PassStage>());
+  Pipeline p(std::move(source), std::move(stages), std::move(sink), options(kCapacity, true));
+  ASSERT_FALSE(p.run().error);
+  ASSERT_GT(p.stats().drops().at("queue_full"), 0);
+  ASSERT_EQ(out->numbers.back(), kFrames - 1);
+  // The backlog held two full queues of frames; after it, a few frames are in flight at most.
+  EXPECT_LT(last_mb, backlog_mb - kFrameMb * static_cast<double>(kCapacity)) << backlog_mb;
+}
+
 TEST(Pipeline, SourceErrorKeepsTheFramesBeforeIt) {
   auto source = std::make_unique<NumberedSource>(50);
   source->fail_at = 7;
@@ -197,12 +252,6 @@ TEST(Pipeline, StageExceptionEndsTheRunNamingTheStage) {
 // or paced one (which never blocks) stops reading. The 11th frame to reach the second stage fails
 // with an output error.
 enum class SourceMode { blocking, drop, pace };
-
-class PassStage : public MapStage {
- public:
-  std::string name() const override { return "pass"; }
-  void process(FramePacket&) override {}
-};
 
 class ErrorStage : public MapStage {
  public:
