@@ -86,7 +86,9 @@ Config with_lookahead(const Config& config, int lookahead) {
 // made for every lookahead before the first run starts.
 void check_lookahead(const Config& config, const StageModels& models, const VideoInfo& info) {
   solver::RetargetStage stage(*models.body, solver::retarget_stage_options(config, *models.body));
-  stage.open(info);
+  VideoInfo opened = info;
+  opened.camera = camera_options(config).make(info.width, info.height);
+  stage.open(opened);
 }
 
 // Prints the counts so far each second until the run ends.

@@ -11,21 +11,20 @@
 #include "body/body_model.h"
 #include "core/stage.h"
 #include "render/body_overlay.h"
-#include "solver/fit_stage.h"
 
 namespace doppel::apps {
 
 class BodyOverlayStage : public MapStage {
  public:
-  BodyOverlayStage(const body::BodyModel& model, const solver::CameraOptions& camera,
-                   const render::OverlayStyle& style, MotionOf what);
+  BodyOverlayStage(const body::BodyModel& model, const render::OverlayStyle& style, MotionOf what);
   std::string name() const override { return what_ == MotionOf::source ? "fit-overlay" : "target-overlay"; }
+  static StageContract declared(MotionOf what) { return {{motion_field(what)}, {}, true}; }
+  StageContract contract() const override { return declared(what_); }
   VideoInfo open(const VideoInfo& in) override;
   void process(FramePacket& packet) override;
 
  private:
   const body::BodyModel& model_;
-  solver::CameraOptions camera_options_;
   render::OverlayStyle style_;
   MotionOf what_;
   std::optional<Camera> camera_;

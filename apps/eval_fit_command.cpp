@@ -47,9 +47,10 @@ void run(const EvalFitOptions& o) {
   options.width = o.width;
   options.height = o.height;
   options.stage = solver::fit_stage_options(config, model);
+  options.camera = camera_options(config);
   if (o.fov > 0) {
-    options.stage.camera = {};
-    options.stage.camera.fov_degrees = o.fov;
+    options.camera = {};
+    options.camera.fov_degrees = o.fov;
   }
   const eval::FitEvalReport report = eval::evaluate_fit(model, actor, poses, 1 / bvh.frame_time, options);
   if (!o.quiet) std::fprintf(stderr, "%s", report.summary().c_str());
@@ -58,8 +59,11 @@ void run(const EvalFitOptions& o) {
     j["motion"] = o.motion;
     j["actor_shape"] = o.shape.empty() ? "defaults" : o.shape;
     j["noise"] = {{"pixels", o.noise_px}, {"world_cm", o.noise_world_cm}, {"dropout", o.dropout}, {"seed", o.seed}};
-    j["camera"] = {{"width", o.width}, {"height", o.height}, {"fps", o.fps},
-                   {"horizontal_fov_degrees", options.stage.camera.make(o.width, o.height).horizontal_fov_degrees()}};
+    j["camera"] = {{"width", o.width},
+                   {"height", o.height},
+                   {"fps", o.fps},
+                   {"horizontal_fov_degrees",
+                    options.camera.make(o.width, o.height).horizontal_fov_degrees()}};
     j["staging"] = {{"distance_m", o.staging.distance}, {"camera_height_m", o.staging.camera_height},
                     {"yaw_degrees", o.staging.yaw_degrees}};
     write_report(o.report, j);

@@ -2,8 +2,9 @@
 
 #include "body/kinematics.h"
 #include "body/motion_bvh.h"
-#include "io/bvh.h"
 #include "core/error.h"
+#include "core/frames.h"
+#include "io/bvh.h"
 #include "solver/types.h"
 
 namespace doppel::apps {
@@ -47,8 +48,6 @@ VideoInfo MotionWriter::open(const VideoInfo& in) {
 }
 
 void MotionWriter::process(FramePacket& packet) {
-  if (!packet.fit) throw std::logic_error("MotionWriter needs the Fit stage before it");
-  if (what_ == MotionOf::target && !packet.target) throw std::logic_error("MotionWriter needs the Retarget stage before it");
   const Eigen::VectorXd& shape = what_ == MotionOf::source ? packet.fit->shape : packet.target->shape;
   const Eigen::VectorXd& pose = what_ == MotionOf::source ? packet.fit->pose : packet.target->pose;
   if (!body_ || shape_ != shape) {
@@ -64,8 +63,8 @@ void MotionWriter::process(FramePacket& packet) {
 
 void MotionWriter::write_jsonl(const FramePacket& packet, const Eigen::VectorXd& pose) {
   const BodyFit& fit = *packet.fit;
-  nlohmann::json j =
-      motion_record(packet.index, packet.pts, fit_status_name(fit.status), *body_, pose, solver::camera_from_motion());
+  nlohmann::json j = motion_record(packet.index, packet.pts, fit_status_name(fit.status), *body_,
+                                   pose, camera_from_motion());
   if (!fit.message.empty()) j["message"] = fit.message;
   if (what_ == MotionOf::source) {
     j["shape_frozen"] = fit.shape_frozen;

@@ -18,6 +18,10 @@
 namespace doppel::apps {
 
 enum class MotionOf { source, target };
+// Where a motion is on the packet: the fitted source's, or the retargeted target's.
+inline PacketField motion_field(MotionOf what) {
+  return what == MotionOf::source ? PacketField::fit : PacketField::target;
+}
 
 // One frame as the JSONL file has it. `pose` is empty where there is none; joints are written in
 // the camera frame, `camera_from_motion` turning the motion frame into it.
@@ -29,6 +33,12 @@ class MotionWriter : public MapStage {
   // Throws OutputError naming `path` if it cannot be created, UsageError for another extension.
   MotionWriter(const body::BodyModel& model, const std::filesystem::path& path, MotionOf what = MotionOf::source);
   std::string name() const override { return "motion-out"; }
+  // A frame's record names its fit status, also for the target's motion.
+  static StageContract declared(MotionOf what) {
+    if (what == MotionOf::source) return {{PacketField::fit}, {}};
+    return {{PacketField::fit, PacketField::target}, {}};
+  }
+  StageContract contract() const override { return declared(what_); }
   VideoInfo open(const VideoInfo& in) override;
   void process(FramePacket& packet) override;
   void flush(const Emit& emit) override;

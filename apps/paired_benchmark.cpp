@@ -123,11 +123,10 @@ RunOutcome run_pipeline(const body::BodyModel& model, const TargetModel& target,
   const VideoInfo info = source->info();
   auto sink = io::make_sink(out.string(), config);
   const StageModels models(model, target);
-  RetargetFigures figures(config.get_int("retarget.lookahead", 0, 100000));
-  RunHooks hooks;
-  figures.observe(hooks);
-  auto stages = run_stages(config, models, {}, info, hooks);
+  auto stages = run_stages(config, models, {}, info);
   stream::PipelineOptions options = pipeline_options(config, info);
+  RetargetFigures figures(model, *options.camera, config.get_int("retarget.lookahead", 0, 100000));
+  options.on_written = [&figures](const FramePacket& p, int64_t) { figures.written(p); };
   options.pace = false;
   options.drop_when_full = false;
   stream::Pipeline pipeline(std::move(source), std::move(stages), std::move(sink), options);

@@ -11,6 +11,8 @@ namespace doppel::apps {
 class PoseOverlay : public MapStage {
  public:
   std::string name() const override { return "overlay"; }
+  static StageContract declared() { return {{PacketField::pose}, {}}; }
+  StageContract contract() const override { return declared(); }
   void process(FramePacket& packet) override;
 };
 

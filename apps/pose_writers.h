@@ -18,6 +18,8 @@ class JsonlPoseWriter : public MapStage {
   // Throws OutputError naming `path` if it cannot be created.
   explicit JsonlPoseWriter(const std::filesystem::path& path);
   std::string name() const override { return "jsonl"; }
+  static StageContract declared() { return {{PacketField::pose}, {}}; }
+  StageContract contract() const override { return declared(); }
   void process(FramePacket& packet) override;
 
  private:
@@ -33,6 +35,7 @@ class OpenPoseJsonWriter : public MapStage {
   OpenPoseJsonWriter(const std::filesystem::path& dir, std::vector<std::string> image_stems,
                      std::string video_stem);
   std::string name() const override { return "openpose-json"; }
+  StageContract contract() const override { return {{PacketField::pose}, {}}; }
   void process(FramePacket& packet) override;
 
  private:

@@ -55,10 +55,8 @@ TargetModel load_target(const Config& config, const body::BodyModel& model) {
                          static_cast<int>(model.shapes().defaults().size()));
 }
 
-render::RenderStageOptions render_stage_options(const Config& config, const Camera& camera) {
+render::RenderStageOptions render_stage_options(const Config& config, const VideoInfo& info) {
   render::RenderStageOptions o;
-  o.camera = camera;
-  o.camera_from_body = solver::camera_from_motion();
   const std::string background = config.get_string("render.background");
   if (background == "inpainted") {
     o.background = render::BackgroundMode::inpainted;
@@ -74,7 +72,7 @@ render::RenderStageOptions render_stage_options(const Config& config, const Came
   o.texturing.view_selection = config.get_bool("render.view_selection");
   o.plate.history = static_cast<int>(config.get_int("background.history", 1, 31));
   o.plate.dilate_px =
-      static_cast<int>(std::lround(config.get_double("background.dilate", 0, 0.5) * camera.height));
+      static_cast<int>(std::lround(config.get_double("background.dilate", 0, 0.5) * info.height));
   o.plate.threshold = static_cast<float>(config.get_double("background.mask_threshold", 0, 1));
   o.plate.bands = static_cast<int>(config.get_int("background.bands", 1, 64));
   if (config.get_choice("background.inpaint", {"telea", "exemplar"}) == "exemplar") {

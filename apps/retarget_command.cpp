@@ -13,14 +13,15 @@
 
 #include "apps/commands.h"
 #include "apps/config_options.h"
-#include "apps/report_file.h"
 #include "apps/motion_writers.h"
+#include "apps/report_file.h"
 #include "apps/user_constraints_file.h"
 #include "body/body_model.h"
 #include "body/bvh_retarget.h"
 #include "body/motion_bvh.h"
 #include "body/shape_spec.h"
 #include "core/error.h"
+#include "core/frames.h"
 #include "eval/retarget_evaluation.h"
 #include "io/bvh.h"
 #include "io/motion_jsonl.h"
@@ -71,8 +72,8 @@ SourceMotion from_bvh(const RetargetCommandOptions& o, const body::BodyModel& mo
   for (const auto& f : s.motion.frames) centre += (source.joints[body::pelvis] + f.pose.tail<3>()) / s.motion.frames.size();
   const Eigen::Vector3d eye(centre.x(), o.camera_height, centre.z() + o.distance);
   s.view.camera = Camera::from_fov(o.width, o.height, o.fov);
-  s.view.camera_from_motion.linear() = solver::camera_from_motion();
-  s.view.camera_from_motion.translation() = -(solver::camera_from_motion() * eye);
+  s.view.camera_from_motion.linear() = camera_from_motion();
+  s.view.camera_from_motion.translation() = -(camera_from_motion() * eye);
   s.frame = "the BVH's own (metres, y up, floor y = 0)";
   return s;
 }
@@ -110,8 +111,8 @@ SourceMotion from_jsonl(const RetargetCommandOptions& o, const body::BodyModel& 
     s.motion.frames.push_back(f);
   }
   s.view.camera = Camera::from_fov(o.width, o.height, o.fov);
-  s.view.camera_from_motion.linear() = solver::camera_from_motion();
-  s.motion_from_file = solver::camera_from_motion().transpose();
+  s.view.camera_from_motion.linear() = camera_from_motion();
+  s.motion_from_file = camera_from_motion().transpose();
   s.frame = "the camera's (metres, x right, y down, z forward)";
   return s;
 }

@@ -2,12 +2,13 @@
 
 namespace doppel::apps {
 
-void RetargetFigures::observe(RunHooks& hooks) {
-  hooks.retarget_observer = [this](const solver::RetargetStage& stage, const solver::SourceFrame& source,
-                                   const solver::RetargetedFrame& result, const Eigen::Vector3d& up) {
-    if (!scorer_) scorer_.emplace(stage.target().joints, stage.view(), lookahead_);
-    scorer_->add(source, result, up);
-  };
+RetargetFigures::RetargetFigures(const body::BodyModel& model, const Camera& camera, int lookahead)
+    : model_(model), view_(solver::run_view(camera)), lookahead_(lookahead) {}
+
+void RetargetFigures::written(const FramePacket& packet) {
+  if (!packet.target) return;
+  if (!scorer_) scorer_.emplace(model_.shape(packet.target->shape).joints, view_, lookahead_);
+  scorer_->add(*packet.target);
 }
 
 std::optional<eval::RetargetReport> RetargetFigures::report() const {

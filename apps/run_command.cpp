@@ -13,7 +13,6 @@
 #include "apps/config_options.h"
 #include "apps/exit_codes.h"
 #include "apps/interruptible_run.h"
-#include "apps/pose_writers.h"
 #include "apps/retarget_figures.h"
 #include "apps/run_setup.h"
 #include "core/error.h"
@@ -73,17 +72,14 @@ void run(const RunOptions& o) {
     interruptible.hold("target");
   });
   interruptible.stop_if_interrupted();
-  RunHooks hooks;
-  RetargetFigures figures(config.get_int("retarget.lookahead", 0, 100000));
-  if (config.get_bool("run.retarget")) figures.observe(hooks);
-  auto stages = run_stages(config, models, o.motion_out, info, hooks);
+  auto stages = run_stages(config, models, {o.motion_out, o.poses_out}, info);
+  std::optional<RetargetFigures> figures;
+  if (config.get_bool("run.retarget")) {
+    figures.emplace(*models.body, *options.camera, config.get_int("retarget.lookahead", 0, 100000));
+    options.on_written = [&figures](const FramePacket& p, int64_t) { figures->written(p); };
+  }
   interruptible.stop_if_interrupted();
   options.on_input_end = [&interruptible] { interruptible.hold("flush"); };
-  if (!o.poses_out.empty()) {
-    if (!config.get_bool("run.detect"))
-      throw UsageError("--poses-out writes what Detect finds: it needs run.detect = true");
-    stages.insert(stages.begin() + 1, std::make_unique<JsonlPoseWriter>(o.poses_out));  // right after Detect
-  }
   if (o.print_ffmpeg) {
     auto kind = io::sink_kind(o.output);
     if (kind == io::SinkKind::raw) {
@@ -99,7 +95,7 @@ void run(const RunOptions& o) {
   stream::RunResult result = interruptible.run(pipeline);
 
   const auto& stats = pipeline.stats();
-  const std::optional<eval::RetargetReport> retargeted = figures.report();
+  const std::optional<eval::RetargetReport> retargeted = figures ? figures->report() : std::nullopt;
   if (!o.quiet) {
     std::fprintf(stderr, "%s", stats.summary().c_str());
     if (retargeted) std::fprintf(stderr, "constraints (target vs where it must be):\n%s", retargeted->constraint_summary().c_str());

@@ -50,22 +50,20 @@ struct StageModels {
   std::optional<TargetModel> own_target_;
 };
 
-// What a caller may see of the stages as they run (on their threads).
-struct RunHooks {
-  // Every frame the Retarget stage hands on (solver/retarget_stage.h), with the stage itself.
-  std::function<void(const solver::RetargetStage&, const solver::SourceFrame&, const solver::RetargetedFrame&,
-                     const Eigen::Vector3d& up)>
-      retarget_observer;
+// The files a run writes beside its output, as stages.
+struct StageFiles {
+  std::vector<std::string> motion_out;  // --motion-out
+  std::string poses_out;                // --poses-out
 };
 
-// The stages between source and sink, in order, as the [run] section configures them.
-// `motion_out`: the --motion-out files; `info`: the input's format. Throws UsageError for a
-// stage whose prerequisite is off.
+// The stages between source and sink, in order, as the [run] section configures them; `info`: the
+// input's format. Throws UsageError naming the settings when a stage's input is not made (the
+// chain is checked as stream::Pipeline checks it).
 std::vector<std::unique_ptr<Stage>> run_stages(const Config& config, const StageModels& models,
-                                               const std::vector<std::string>& motion_out, const VideoInfo& info,
-                                               const RunHooks& hooks = {});
+                                               const StageFiles& files, const VideoInfo& info);
 
-// stream.queue_capacity, and input.live / input.pace for an input described by `info`.
+// stream.queue_capacity, input.live / input.pace, and the camera ([camera]) for an input described
+// by `info`.
 stream::PipelineOptions pipeline_options(const Config& config, const VideoInfo& info);
 
 // For reports: end_of_input, error, interrupted, broken_pipe.

@@ -32,7 +32,7 @@ TargetModel build_target_model(const body::BodyModel& model, const Config& confi
                                const std::function<void(const std::string&)>& progress) {
   detect::PoseTrackerOptions tracking = detect::pose_tracker_options(config);
   detect::PoseTracker tracker(tracking);
-  const solver::CameraOptions camera = solver::fit_stage_options(config, model).camera;
+  const CameraOptions camera = camera_options(config);
   if (!std::isnan(options.stature)) body::shape_of_stature(model, options.stature);  // before the long part
 
   int skipped = 0;

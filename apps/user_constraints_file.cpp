@@ -17,8 +17,8 @@ std::vector<solver::UserConstraint> load_user_constraints(const std::filesystem:
     c.joint = body::joint_index(e.joint);
     c.first_frame = e.first_frame;
     c.last_frame = e.last_frame;
-    c.kind = e.kind == io::ConstraintKind::position_3d ? solver::ConstraintKind::position_3d
-                                                        : solver::ConstraintKind::image_2d;
+    c.kind = e.kind == io::ConstraintKind::position_3d ? ConstraintKind::position_3d
+                                                       : ConstraintKind::image_2d;
     if (e.position) c.position = motion_from_file * *e.position;
     c.pixel = e.pixel;
     out.push_back(c);

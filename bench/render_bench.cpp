@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "body/body_model.h"
+#include "core/frames.h"
 #include "eval/synthetic_target.h"
 #include "render/body_overlay.h"
 #include "render/ray_caster.h"
@@ -26,7 +27,7 @@ const body::BodyModel& model() {
 std::vector<Eigen::Vector3d> walking(const Camera& camera, double fraction, double phase) {
   static const body::ShapedBody shape = model().shape();
   const body::Pose pose = eval::walking_in_place(phase, shape.stature, camera, fraction);
-  return pose_in_camera(model(), shape, pose, solver::camera_from_motion()).vertices;
+  return pose_in_camera(model(), shape, pose, camera_from_motion()).vertices;
 }
 
 void BM_RefitAndCast(benchmark::State& state) {

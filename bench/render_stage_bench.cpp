@@ -17,6 +17,7 @@
 
 #include "body/body_model.h"
 #include "core/frame_packet.h"
+#include "core/frames.h"
 #include "eval/synthetic_target.h"
 #include "render/body_overlay.h"
 #include "render/compositing.h"
@@ -97,13 +98,12 @@ double load_average() {
 void BM_RenderStage(benchmark::State& state) {
   const Stream stream({static_cast<int>(state.range(0)), static_cast<int>(state.range(1))});
   RenderStageOptions options;
-  options.camera = stream.camera;
-  options.camera_from_body = solver::camera_from_motion();
   options.threads = static_cast<int>(state.range(2));
   RenderStage stage(model(), target(), options);
   VideoInfo info;
   info.width = stream.camera.width;
   info.height = stream.camera.height;
+  info.camera = stream.camera;
   stage.open(info);
   FramePacket packet;
   packet.pose.emplace();
@@ -136,7 +136,7 @@ void BM_RenderParts(benchmark::State& state) {
   CleanPlate plate;
   HitBuffer hits;
   cv::Mat layer;
-  const Eigen::Matrix3d camera_from_body = solver::camera_from_motion();
+  const Eigen::Matrix3d camera_from_body = camera_from_motion();
   using Clock = std::chrono::steady_clock;
   const auto ms = [](Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double, std::milli>(b - a).count();

@@ -5,9 +5,24 @@
 #include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
 
+#include "core/config.h"
 #include "core/error.h"
 
 namespace doppel {
+
+Camera CameraOptions::make(int width, int height) const {
+  if (!calibration.empty()) return Camera::load(calibration, width, height);
+  if (focal_px > 0) return Camera::from_focal(width, height, focal_px);
+  return Camera::from_fov(width, height, fov_degrees);
+}
+
+CameraOptions camera_options(const Config& config) {
+  CameraOptions o;
+  o.calibration = config.get_string("camera.calibration");
+  o.focal_px = config.get_double("camera.focal", 0, 1e6);
+  o.fov_degrees = config.get_double("camera.fov", 1, 179);
+  return o;
+}
 
 Camera Camera::from_fov(int width, int height, double horizontal_fov_degrees) {
   if (!(horizontal_fov_degrees > 1 && horizontal_fov_degrees < 179))

@@ -39,4 +39,18 @@ struct Camera {
   }
 };
 
+class Config;
+
+// How the camera is known: a calibration file, else a focal length, else a field of view.
+struct CameraOptions {
+  std::string calibration;  // OpenCV YAML/XML
+  double focal_px = 0;      // > 0: this focal length
+  double fov_degrees = 60;  // horizontal
+  Camera make(int width, int height) const;
+};
+
+// The [camera] section of `config`. A run builds its camera once from it, for the input's size,
+// and hands it to the stages as they open (VideoInfo::camera).
+CameraOptions camera_options(const Config& config);
+
 }  // namespace doppel

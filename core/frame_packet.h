@@ -15,10 +15,30 @@
 
 namespace doppel {
 
-// A per-frame failure (a solver diverged, a stage could not use the frame) is recorded here
-// and the stream goes on; only errors that make the stream itself unusable end the run. No
-// person in view is not a failure: it is a pose that is not present.
-enum class PacketStatus { ok, failed };
+// What became of a frame, one reason per packet, counted by reason in the run's stats. A per-frame
+// failure (a solve that failed, a pose that could not be drawn) is recorded here and the stream
+// goes on; only errors that make the stream itself unusable end the run. The first stage to meet
+// a problem names it (FramePacket::mark): what later stages miss follows from it.
+enum class PacketStatus {
+  ok,
+  no_person,    // no one in view: not a failure, counted apart
+  pose_failed,  // a person was found but their landmarks were not (Detect)
+  fit_failed,   // the body could not be fitted to the landmarks (Fit): the last pose held, or none
+  render_failed,  // the target could not be drawn (Render): the frame shows the background
+};
+inline constexpr size_t kPacketStatuses = 5;
+// "ok", "no_person", "pose_failed", "fit_failed", "render_failed": the stats' keys.
+const char* packet_status_name(PacketStatus status);
+
+// The packet's fields a stage may write for later ones (StageContract).
+enum class PacketField {
+  pose,          // FramePacket::pose, Detect's
+  fit,           // FramePacket::fit, Fit's
+  target,        // FramePacket::target, Retarget's
+  target_layer,  // FramePacket::target_layer, target_depth and target_area, Render's
+};
+// For messages: "the person's landmarks (pose)", ...
+const char* packet_field_description(PacketField field);
 
 // Time a packet spent in one stage, on the steady clock (see core/clock.h). The gap between
 // one stage's `end_ns` and the next one's `start_ns` is the queue hop.
@@ -44,6 +64,13 @@ struct FramePacket {
   PacketStatus status = PacketStatus::ok;
   std::string status_message;
   std::vector<StageTiming> timings;
+
+  // Records why this frame is not ok, unless an earlier stage already did.
+  void mark(PacketStatus why, std::string message) {
+    if (status != PacketStatus::ok) return;
+    status = why;
+    status_message = std::move(message);
+  }
 };
 
 using PacketPtr = std::unique_ptr<FramePacket>;

@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include <fmt/format.h>
+
 namespace doppel::detect {
 
 DetectStageOptions detect_stage_options(const Config& config) {
@@ -17,7 +19,8 @@ DetectStageOptions detect_stage_options(const Config& config) {
   return o;
 }
 
-DetectStage::DetectStage(const DetectStageOptions& options) : tracker_(options.tracker) {
+DetectStage::DetectStage(const DetectStageOptions& options)
+    : tracker_(options.tracker), min_presence_(options.tracker.min_presence) {
   if (options.smoothing) smoother_.emplace(*options.smoothing);
 }
 
@@ -29,6 +32,14 @@ VideoInfo DetectStage::open(const VideoInfo& in) {
 void DetectStage::process(FramePacket& packet) {
   PoseResult result = tracker_.process(packet.image);
   if (smoother_) smoother_->apply(result, packet.pts);
+  if (!result.found) {
+    packet.mark(PacketStatus::no_person, "detect: no person in view");
+  } else if (!result.present) {
+    packet.mark(PacketStatus::pose_failed,
+                fmt::format("detect: a person was found but not their landmarks (presence {} < "
+                            "detect.min_presence {})",
+                            result.presence, min_presence_));
+  }
   // The region is tracking state of this stage; downstream needs only the landmarks.
   packet.pose = std::move(static_cast<PoseLandmarks&>(result));
 }

@@ -1,6 +1,7 @@
 // The Detect stage (DESIGN.md §1): the BlazePose tracker on each packet's image, optionally
 // smoothed over time, stored as the packet's pose. A frame with no person is a normal frame
-// (pose.present = false), not a failed packet: the stream goes on.
+// (pose.present = false, status no_person, not a failure); one where a person was found but their
+// landmarks were not is marked pose_failed. The stream goes on.
 #pragma once
 
 #include <optional>
@@ -25,6 +26,8 @@ class DetectStage : public MapStage {
  public:
   explicit DetectStage(const DetectStageOptions& options);
   std::string name() const override { return "detect"; }
+  static StageContract declared() { return {{}, {PacketField::pose}}; }
+  StageContract contract() const override { return declared(); }
   // Runs both models once on a blank frame of the stream's size: their first inference costs
   // 100–150 ms more than the next ones, which a live stream would pay in dropped frames.
   VideoInfo open(const VideoInfo& in) override;
@@ -33,6 +36,7 @@ class DetectStage : public MapStage {
  private:
   PoseTracker tracker_;
   std::optional<PoseSmoother> smoother_;
+  float min_presence_;
 };
 
 }  // namespace doppel::detect

@@ -9,6 +9,7 @@ namespace doppel::detect {
 
 struct PoseResult : PoseLandmarks {
   RotatedRoi roi;  // the region the landmark model looked at
+  bool found = false;  // someone was tracked or detected, whether or not their landmarks were
 };
 
 }  // namespace doppel::detect

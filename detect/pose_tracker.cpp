@@ -24,6 +24,7 @@ PoseTracker::PoseTracker(const PoseTrackerOptions& options)
 
 PoseResult PoseTracker::landmarks(const cv::Mat& bgr, const RotatedRoi& roi) {
   LandmarkOutput out = landmarker_.run(bgr, roi);
+  out.pose.found = true;
   out.pose.present = out.pose.presence >= options_.min_presence;
   if (out.pose.present) {
     roi_ = out.next;

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "core/clock.h"
+#include "core/frames.h"
 #include "eval/statistics.h"
 #include "solver/contacts.h"
 #include "solver/motion_smoothing.h"
@@ -21,7 +22,7 @@ namespace {
 // The driving joints in the camera frame.
 Joints camera_joints(const body::ShapedBody& s, const body::Pose& pose) {
   Joints out = solver::joint_positions(s.joints, pose);
-  for (Eigen::Vector3d& p : out) p = solver::camera_from_motion() * p;
+  for (Eigen::Vector3d& p : out) p = camera_from_motion() * p;
   return out;
 }
 
@@ -44,6 +45,7 @@ FitEvalReport evaluate_fit(const body::BodyModel& model, const body::ShapedBody&
   info.width = options.width;
   info.height = options.height;
   info.fps = {static_cast<int>(std::lround(options.fps * 1000)), 1000};
+  info.camera = options.camera.make(options.width, options.height);
   stage.open(info);
   const LandmarkSynthesis synth(model, body, stage.camera());
 

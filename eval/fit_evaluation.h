@@ -19,7 +19,8 @@ struct FitEvalOptions {
   NoiseOptions noise;
   double fps = 30;               // the synthetic stream's frame rate (the take is resampled)
   int width = 1280, height = 720;
-  solver::FitStageOptions stage; // its camera is the synthetic camera too
+  solver::FitStageOptions stage;
+  CameraOptions camera;  // the synthetic camera's, at width × height; the Fit stage's too
 };
 
 struct FitEvalReport {

@@ -5,6 +5,8 @@
 
 #include <Eigen/Geometry>
 
+#include "core/frames.h"
+
 namespace doppel::eval {
 
 using body::Pose;
@@ -42,7 +44,7 @@ PoseLandmarks LandmarkSynthesis::exact(const Pose& pose) const {
   body::skin_transforms(body_.joints, pose.data(), transforms);
   std::array<Eigen::Vector3d, pose_landmark_count> c;
   for (int i = 0; i < pose_landmark_count; ++i)
-    c[i] = solver::camera_from_motion() * body::landmark_position(model_, body_, landmarks_[i], transforms);
+    c[i] = camera_from_motion() * body::landmark_position(model_, body_, landmarks_[i], transforms);
   const Eigen::Vector3d hips = 0.5 * (c[23] + c[24]);
   PoseLandmarks out;
   out.present = true;

@@ -13,12 +13,9 @@ namespace doppel::eval {
 namespace {
 
 size_t group_order(const std::string& name) {
-  const auto& names = solver::kConstraintGroupNames;
+  const auto& names = kConstraintGroupNames;
   return static_cast<size_t>(std::find(names.begin(), names.end(), name) - names.begin());
 }
-
-using solver::Constraint;
-using solver::ConstraintKind;
 
 Eigen::Vector2d project(const solver::RetargetView& view, const Eigen::Vector3d& p) {
   const Eigen::Vector3d c = view.camera_from_motion * p;
@@ -81,7 +78,7 @@ void RetargetScorer::add(const solver::SourceFrame& s, const solver::RetargetedF
     g.retarget_cm.push_back(100 * cm);
     g.direct_px.push_back(px_direct);
     g.retarget_px.push_back(px);
-    if (c.group != solver::feet_3d) continue;
+    if (c.group != feet_3d) continue;
     auto it = open_.find(c.effector.name);
     Stretch stretch = it != open_.end() && it->second.pin == c.position ? it->second : Stretch{c.position, p, 0};
     if (it != open_.end() && it->second.pin != c.position) drifts_.push_back(it->second.drift);
@@ -94,11 +91,28 @@ void RetargetScorer::add(const solver::SourceFrame& s, const solver::RetargetedF
   open_ = std::move(still_open);
 }
 
+void RetargetScorer::add(const TargetBody& target) {
+  const RetargetSource& from = target.source;
+  solver::SourceFrame s;
+  s.valid = from.valid;
+  if (s.valid) {
+    s.pose = from.start;
+    s.direct = from.direct;
+    std::copy(from.joints.begin(), from.joints.end(), s.joints.begin());
+    s.constraints = from.constraints;
+  }
+  solver::RetargetedFrame result;
+  result.target.valid = target.pose.size() == body::kPoseSize;
+  if (result.target.valid) result.target.pose = target.pose;
+  result.constraints = target.constraints;
+  add(s, result, from.up);
+}
+
 RetargetReport RetargetScorer::report() const {
   RetargetReport report = report_;
   for (const auto& [group, g] : groups_) {
     ConstraintErrors e;
-    e.group = solver::kConstraintGroupNames.at(group);
+    e.group = kConstraintGroupNames.at(group);
     e.samples = static_cast<int>(g.direct_cm.size());
     e.direct_cm = mean(g.direct_cm), e.direct_cm_max = max(g.direct_cm);
     e.retarget_cm = mean(g.retarget_cm), e.retarget_cm_max = max(g.retarget_cm);

@@ -12,13 +12,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/target_body.h"
 #include "eval/statistics.h"
 #include "solver/retargeter.h"
 
 namespace doppel::eval {
 
 struct ConstraintErrors {
-  std::string group;  // solver::kConstraintGroupNames
+  std::string group;  // kConstraintGroupNames
   int samples = 0;    // (frame, effector) pairs
   // 3D: distance to the position; 2D: the miss at the point's depth. Pixels: in the image.
   double direct_cm = 0, direct_cm_max = 0, retarget_cm = 0, retarget_cm_max = 0;
@@ -44,8 +45,9 @@ struct RetargetReport {
   std::string constraint_summary() const;  // the constraint and foot lines of summary()
 };
 
-// The same figures gathered frame by frame, as a stream is retargeted (the Retarget stage's
-// observer): only the constraint misses and solve times are kept, not the frames.
+// The same figures gathered frame by frame, as a stream is retargeted (a run scores its packets on
+// the sink's side, apps/retarget_figures.h): only the constraint misses and solve times are kept,
+// not the frames.
 class RetargetScorer {
  public:
   // `lookahead` as RetargetReport has it (-1: offline).
@@ -54,6 +56,8 @@ class RetargetScorer {
   // floor's normal in M.
   void add(const solver::SourceFrame& source, const solver::RetargetedFrame& result, const Eigen::Vector3d& up,
            std::optional<double> solve_ms = std::nullopt);
+  // The same, from what the Retarget stage put on a packet.
+  void add(const TargetBody& target);
   RetargetReport report() const;
 
  private:

@@ -10,6 +10,7 @@
 #include "body/bvh_retarget.h"
 #include "body/shape_spec.h"
 #include "core/error.h"
+#include "core/frames.h"
 #include "eval/landmark_synthesis.h"
 #include "eval/synth_actors.h"
 #include "eval/synth_objects.h"
@@ -238,7 +239,7 @@ class Generator {
     ClipWriter writer(dir, camera_, config_.fps, camera_json(camera_, scene, objects));
     if (placed) write_json_file(dir / "constraints.json", constraints_json(placed->contact, placed->object.kind, camera_));
     const std::vector<solver::FootContacts> contacts = clip_contacts(*actor.feet, poses, config_.fps, scene.camera_height);
-    const Eigen::Matrix3d camera_from_motion = solver::camera_from_motion();
+    const Eigen::Matrix3d camera_from_motion = doppel::camera_from_motion();
     const int frames = static_cast<int>(poses.size());
     for (int k = 0; k < frames; ++k) {
       const render::CameraBody posed = render::pose_in_camera(model_, actor.body, poses[k], camera_from_motion);

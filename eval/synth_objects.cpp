@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/frames.h"
 #include "eval/synth_random.h"
 #include "render/body_overlay.h"
 #include "render/body_parts.h"
@@ -27,7 +28,7 @@ Eigen::Vector3d horizontal(const Eigen::Vector3d& v) { return {v.x(), 0, v.z()};
 PlacedObject place_object(const body::BodyModel& model, const body::ShapedBody& body, const std::vector<body::Pose>& poses,
                           const SynthMotion& motion, const Scene& scene, uint64_t seed, int motion_index) {
   const int joint = joint_index(motion.joint);
-  const Eigen::Matrix3d camera_from_motion = solver::camera_from_motion();
+  const Eigen::Matrix3d camera_from_motion = doppel::camera_from_motion();
   std::vector<Eigen::Vector3d> at(poses.size()), pelvis(poses.size());
   for (size_t k = 0; k < poses.size(); ++k) {
     std::array<body::Rigid<double>, body::kJointCount> t;

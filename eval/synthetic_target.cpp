@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "body/landmarks.h"
+#include "core/frames.h"
 #include "render/body_overlay.h"
 #include "render/body_parts.h"
 #include "render/compositing.h"
@@ -112,7 +113,7 @@ body::Pose a_pose(const body::ShapedBody& body, const Staging& staging) {
 
 SyntheticPhoto render_target(const body::BodyModel& model, const TargetModel& target, const body::Pose& pose,
                              const render::ViewTexturer& texturer, const Camera& camera, int threads) {
-  const Eigen::Matrix3d camera_from_motion = solver::camera_from_motion();
+  const Eigen::Matrix3d camera_from_motion = doppel::camera_from_motion();
   const body::ShapedBody shaped = render::target_shaped_body(model, target);
   render::RayCaster caster(model.mesh().triangles, static_cast<int>(model.mesh().vertices.size()), threads);
   caster.update(render::pose_in_camera(model, shaped, pose, camera_from_motion).vertices);
@@ -151,7 +152,7 @@ PoseLandmarks noisy_landmarks(const body::BodyModel& model, const body::ShapedBo
   std::array<body::Vec3<double>, pose_landmark_count> p;
   lb.landmarks(pose.data(), p.data());
   std::normal_distribution<double> pixel(0, pixel_sigma), world(0, world_sigma);
-  const Eigen::Matrix3d camera_from_motion = solver::camera_from_motion();
+  const Eigen::Matrix3d camera_from_motion = doppel::camera_from_motion();
   const Eigen::Vector3d hips = camera_from_motion * (0.5 * (p[solver::kLeftHipLandmark] + p[solver::kRightHipLandmark]));
   PoseLandmarks out;
   out.present = true;

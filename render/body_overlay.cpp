@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
@@ -168,14 +169,16 @@ CameraBody pose_in_camera(const body::BodyModel& model, const body::ShapedBody& 
 void draw_body(cv::Mat& frame, const Camera& camera, const body::Mesh& mesh, const CameraBody& body,
                const OverlayStyle& style) {
   if (frame.type() != CV_8UC3 || frame.cols != camera.width || frame.rows != camera.height)
-    throw UsageError(fmt::format("body overlay: the frame is {}x{} with {} channels, the camera wants {}x{} BGR",
-                                 frame.cols, frame.rows, frame.channels(), camera.width, camera.height));
+    throw std::logic_error(
+        fmt::format("body overlay: the frame is {}x{} with {} channels, the camera wants {}x{} BGR",
+                    frame.cols, frame.rows, frame.channels(), camera.width, camera.height));
   if (body.vertices.size() != mesh.vertices.size())
-    throw UsageError(
-        fmt::format("body overlay: {} vertices for a mesh of {}", body.vertices.size(), mesh.vertices.size()));
+    throw std::logic_error(fmt::format("body overlay: {} vertices for a mesh of {}",
+                                       body.vertices.size(), mesh.vertices.size()));
   if (!(style.opacity >= 0 && style.opacity <= 1) || style.line_width < 1 || style.line_width > 100)
-    throw UsageError(fmt::format("body overlay: opacity {} is outside [0, 1] or line width {} outside [1, 100]",
-                                 style.opacity, style.line_width));
+    throw std::logic_error(
+        fmt::format("body overlay: opacity {} is outside [0, 1] or line width {} outside [1, 100]",
+                    style.opacity, style.line_width));
   if (style.mode == OverlayMode::skeleton) return draw_skeleton(frame, camera, body, style);
   const std::vector<ScreenTriangle> triangles = screen_triangles(camera, mesh, body);
   const cv::Rect area = covered_area(triangles, frame.size());

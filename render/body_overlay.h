@@ -28,7 +28,7 @@ struct CameraBody {
 
 // Skins `pose` of `shape` and turns it into the camera frame by the rotation `camera_from_body`:
 // the frame the pose is expressed in shares its origin with the camera's, as solver's motion frame
-// does (pass solver::camera_from_motion()).
+// does (pass core/frames.h's camera_from_motion()).
 CameraBody pose_in_camera(const body::BodyModel& model, const body::ShapedBody& shape, const body::Pose& pose,
                           const Eigen::Matrix3d& camera_from_body);
 

@@ -1,5 +1,7 @@
 #include "render/body_parts.h"
 
+#include <stdexcept>
+
 #include <fmt/format.h>
 
 #include "core/error.h"
@@ -52,7 +54,7 @@ BodyPart joint_part(int joint) {
     case body::right_knee: return BodyPart::right_shin;
     case body::right_ankle: case body::right_foot: return BodyPart::right_foot;
   }
-  throw UsageError(fmt::format("body parts: {} is not a driving joint", joint));
+  throw std::logic_error(fmt::format("body parts: {} is not a driving joint", joint));
 }
 
 std::vector<BodyPart> vertex_parts(const body::BodyModel& model) {

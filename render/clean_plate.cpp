@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include <opencv2/imgproc.hpp>
@@ -48,20 +49,25 @@ void median_network(int n, std::vector<std::pair<int, int>>& network, std::vecto
 
 CleanPlate::CleanPlate(CleanPlateOptions options) : options_(options) {
   if (options_.history < 1 || options_.history > 31)
-    throw UsageError("clean plate: history must be 1 to 31 samples, not " + std::to_string(options_.history));
-  if (options_.bands < 1) throw UsageError("clean plate: bands must be at least 1");
-  if (options_.refill_interval < 1) throw UsageError("clean plate: refill interval must be at least 1 frame");
-  if (options_.inpaint_radius < 1) throw UsageError("clean plate: inpaint radius must be at least 1 pixel");
-  if (options_.inpaint_height < 0) throw UsageError("clean plate: inpaint height must be 0 (full) or positive");
+    throw std::logic_error("clean plate: history must be 1 to 31 samples, not " +
+                           std::to_string(options_.history));
+  if (options_.bands < 1) throw std::logic_error("clean plate: bands must be at least 1");
+  if (options_.refill_interval < 1)
+    throw std::logic_error("clean plate: refill interval must be at least 1 frame");
+  if (options_.inpaint_radius < 1)
+    throw std::logic_error("clean plate: inpaint radius must be at least 1 pixel");
+  if (options_.inpaint_height < 0)
+    throw std::logic_error("clean plate: inpaint height must be 0 (full) or positive");
   median_network(options_.history, network_, need_);
 }
 
 void CleanPlate::prepare(cv::Size size) {
   if (size.width < 1 || size.height < 1)
-    throw UsageError("clean plate: frames of " + size_of(size) + " pixels cannot be sampled");
+    throw std::logic_error("clean plate: frames of " + size_of(size) + " pixels cannot be sampled");
   if (!plate_.empty()) {
     if (size != plate_.size())
-      throw UsageError("clean plate: prepared for frames of " + size_of(plate_) + ", not " + size_of(size));
+      throw std::logic_error("clean plate: prepared for frames of " + size_of(plate_) + ", not " +
+                             size_of(size));
     return;
   }
   const int h = options_.history;
@@ -86,19 +92,21 @@ void CleanPlate::prepare(cv::Size size) {
 
 void CleanPlate::update(const cv::Mat& frame_bgr, const cv::Mat& person_mask, cv::Rect mask_area) {
   if (frame_bgr.empty() || frame_bgr.type() != CV_8UC3)
-    throw UsageError("clean plate: frame " + std::to_string(frames_) + " must be 8-bit BGR, not " +
-                     (frame_bgr.empty() ? std::string("empty") : cv::typeToString(frame_bgr.type())));
+    throw std::logic_error(
+        "clean plate: frame " + std::to_string(frames_) + " must be 8-bit BGR, not " +
+        (frame_bgr.empty() ? std::string("empty") : cv::typeToString(frame_bgr.type())));
   if (!plate_.empty() && frame_bgr.size() != plate_.size())
-    throw UsageError("clean plate: frame " + std::to_string(frames_) + " is " + size_of(frame_bgr) +
-                     ", the stream's frames are " + size_of(plate_));
+    throw std::logic_error("clean plate: frame " + std::to_string(frames_) + " is " +
+                           size_of(frame_bgr) + ", the stream's frames are " + size_of(plate_));
   const cv::Rect frame_area({}, frame_bgr.size());
   if (mask_area.empty()) mask_area = frame_area;
   if (!person_mask.empty() && (person_mask.type() != CV_8UC1 || person_mask.size() != mask_area.size() ||
                                (mask_area & frame_area) != mask_area))
-    throw UsageError("clean plate: person mask of frame " + std::to_string(frames_) + " must be CV_8U " +
-                     size_of(mask_area.size()) + " inside the frame's " + size_of(frame_bgr) + ", not " +
-                     cv::typeToString(person_mask.type()) + " " + size_of(person_mask) + " at " +
-                     std::to_string(mask_area.x) + "," + std::to_string(mask_area.y));
+    throw std::logic_error("clean plate: person mask of frame " + std::to_string(frames_) +
+                           " must be CV_8U " + size_of(mask_area.size()) + " inside the frame's " +
+                           size_of(frame_bgr) + ", not " + cv::typeToString(person_mask.type()) +
+                           " " + size_of(person_mask) + " at " + std::to_string(mask_area.x) + "," +
+                           std::to_string(mask_area.y));
 
   if (plate_.empty()) prepare(frame_bgr.size());
   occlusion(person_mask, mask_area);
@@ -194,9 +202,10 @@ const cv::Mat& CleanPlate::plate(const cv::Rect& area) {
 
 void CleanPlate::replace_occluded(cv::Mat& frame) {
   if (frame.type() != CV_8UC3 || frame.size() != plate_.size())
-    throw UsageError("clean plate: the frame to replace the actor in must be 8-bit BGR " + size_of(plate_) +
-                     " like the updates', not " +
-                     (frame.empty() ? std::string("empty") : cv::typeToString(frame.type()) + " " + size_of(frame)));
+    throw std::logic_error("clean plate: the frame to replace the actor in must be 8-bit BGR " +
+                           size_of(plate_) + " like the updates', not " +
+                           (frame.empty() ? std::string("empty")
+                                          : cv::typeToString(frame.type()) + " " + size_of(frame)));
   if (occluded_area_.empty()) return;
   plate(occluded_area_);
   cv::Mat inside = frame(occluded_area_);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 
 #include <opencv2/imgproc.hpp>
@@ -21,8 +22,9 @@ std::string describe(const cv::Mat& m) {
 
 void composite(const cv::Mat& layer_bgra, const cv::Mat& background_bgr, cv::Mat& out_bgr) {
   if (layer_bgra.type() != CV_8UC4 || background_bgr.type() != CV_8UC3 || layer_bgra.size() != background_bgr.size())
-    throw UsageError("composite: needs an 8-bit BGRA layer and an 8-bit BGR background of one size, not " +
-                     describe(layer_bgra) + " over " + describe(background_bgr));
+    throw std::logic_error(
+        "composite: needs an 8-bit BGRA layer and an 8-bit BGR background of one size, not " +
+        describe(layer_bgra) + " over " + describe(background_bgr));
   out_bgr.create(background_bgr.size(), CV_8UC3);
   for (int y = 0; y < background_bgr.rows; ++y) {
     const auto* l = layer_bgra.ptr<std::uint8_t>(y);
@@ -44,7 +46,8 @@ void composite(const cv::Mat& layer_bgra, const cv::Mat& background_bgr, cv::Mat
 
 cv::Mat side_by_side(const cv::Mat& left, const cv::Mat& right) {
   if (left.empty() || right.empty() || left.type() != CV_8UC3 || right.type() != CV_8UC3)
-    throw UsageError("side by side: needs two 8-bit BGR images, not " + describe(left) + " and " + describe(right));
+    throw std::logic_error("side by side: needs two 8-bit BGR images, not " + describe(left) +
+                           " and " + describe(right));
   cv::Mat scaled = right;
   if (right.rows != left.rows) {
     const int width = std::max(1, int(std::lround(double(right.cols) * left.rows / right.rows)));

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 #include <queue>
+#include <stdexcept>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -167,12 +168,16 @@ class Filler {
 
 cv::Mat exemplar_inpaint(const cv::Mat& bgr, const cv::Mat& hole_mask, int patch, int search_radius) {
   if (bgr.empty() || bgr.type() != CV_8UC3)
-    throw UsageError("exemplar inpaint: the image must be 8-bit BGR, not " +
-                     (bgr.empty() ? std::string("empty") : cv::typeToString(bgr.type())));
+    throw std::logic_error("exemplar inpaint: the image must be 8-bit BGR, not " +
+                           (bgr.empty() ? std::string("empty") : cv::typeToString(bgr.type())));
   if (hole_mask.type() != CV_8UC1 || hole_mask.size() != bgr.size())
-    throw UsageError("exemplar inpaint: the hole mask must be 8-bit single-channel of the image's size");
-  if (patch < 3 || patch % 2 == 0) throw UsageError("exemplar inpaint: patch must be odd and at least 3, not " + std::to_string(patch));
-  if (search_radius < 1) throw UsageError("exemplar inpaint: search radius must be at least 1 pixel");
+    throw std::logic_error(
+        "exemplar inpaint: the hole mask must be 8-bit single-channel of the image's size");
+  if (patch < 3 || patch % 2 == 0)
+    throw std::logic_error("exemplar inpaint: patch must be odd and at least 3, not " +
+                           std::to_string(patch));
+  if (search_radius < 1)
+    throw std::logic_error("exemplar inpaint: search radius must be at least 1 pixel");
   if (cv::countNonZero(hole_mask) == 0) return bgr.clone();
   return Filler(bgr, hole_mask, patch, search_radius).run();
 }

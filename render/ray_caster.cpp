@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <limits>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 
 #include <fmt/format.h>
@@ -170,14 +171,17 @@ struct RayCaster::Impl {
 };
 
 RayCaster::RayCaster(std::vector<std::array<int, 3>> triangles, int vertex_count, int threads) {
-  if (threads < 1) throw UsageError(fmt::format("ray caster: {} threads (need at least 1)", threads));
-  if (triangles.empty()) throw UsageError("ray caster: no triangles");
-  if (vertex_count < 1) throw UsageError(fmt::format("ray caster: {} vertices", vertex_count));
+  if (threads < 1)
+    throw std::logic_error(fmt::format("ray caster: {} threads (need at least 1)", threads));
+  if (triangles.empty()) throw std::logic_error("ray caster: no triangles");
+  if (vertex_count < 1)
+    throw std::logic_error(fmt::format("ray caster: {} vertices", vertex_count));
   std::vector<char> referenced(vertex_count, 0);
   for (size_t t = 0; t < triangles.size(); ++t)
     for (int v : triangles[t]) {
       if (v < 0 || v >= vertex_count)
-        throw UsageError(fmt::format("ray caster: triangle {} refers to vertex {} of {}", t, v, vertex_count));
+        throw std::logic_error(
+            fmt::format("ray caster: triangle {} refers to vertex {} of {}", t, v, vertex_count));
       referenced[v] = 1;
     }
 
@@ -224,8 +228,8 @@ void RayCaster::update(const std::vector<Eigen::Vector3d>& camera_vertices) {
   Impl& m = *impl_;
   const auto start = std::chrono::steady_clock::now();
   if (static_cast<int>(camera_vertices.size()) != m.vertex_count)
-    throw UsageError(
-        fmt::format("ray caster: {} vertices given, the mesh has {}", camera_vertices.size(), m.vertex_count));
+    throw std::logic_error(fmt::format("ray caster: {} vertices given, the mesh has {}",
+                                       camera_vertices.size(), m.vertex_count));
   // All checked before any is copied, so that a bad frame leaves the last good surface in place.
   for (int v : m.used)
     if (!camera_vertices[v].allFinite()) throw InputError(fmt::format("ray caster: posed vertex {} is not finite", v));
@@ -255,10 +259,11 @@ void RayCaster::update(const std::vector<Eigen::Vector3d>& camera_vertices) {
 void RayCaster::cast(const Camera& camera, HitBuffer& out) {
   Impl& m = *impl_;
   const auto start = std::chrono::steady_clock::now();
-  if (!m.updated) throw UsageError("ray caster: cast() before any update() of the vertices");
+  if (!m.updated) throw std::logic_error("ray caster: cast() before any update() of the vertices");
   if (camera.width < 1 || camera.height < 1 || !(camera.fx > 0) || !(camera.fy > 0))
-    throw UsageError(fmt::format("ray caster: camera {}×{} with fx {}, fy {} cannot be cast through", camera.width,
-                                 camera.height, camera.fx, camera.fy));
+    throw std::logic_error(
+        fmt::format("ray caster: camera {}×{} with fx {}, fy {} cannot be cast through",
+                    camera.width, camera.height, camera.fx, camera.fy));
 
   // The pixels the body can touch: the box of its projected vertices in front of the near plane.
   double lo_x = std::numeric_limits<double>::infinity(), lo_y = lo_x, hi_x = -lo_x, hi_y = -lo_x;

@@ -2,10 +2,10 @@
 
 #include <utility>
 
-#include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/frames.h"
 #include "render/body_overlay.h"
 #include "render/compositing.h"
 #include "render/texture_baking.h"
@@ -31,9 +31,7 @@ RenderStage::RenderStage(const body::BodyModel& model, const TargetModel& target
 RenderStage::~RenderStage() = default;
 
 VideoInfo RenderStage::open(const VideoInfo& in) {
-  if (in.width != options_.camera.width || in.height != options_.camera.height)
-    throw UsageError(fmt::format("render: the stream is {}x{}, the camera {}x{}", in.width, in.height,
-                                 options_.camera.width, options_.camera.height));
+  camera_ = in.require_camera(name());
   if (options_.background == BackgroundMode::inpainted) {
     plate_.emplace(options_.plate);
     plate_->prepare({in.width, in.height});
@@ -49,10 +47,10 @@ VideoInfo RenderStage::open(const VideoInfo& in) {
 // wait for it. The result is thrown away.
 void RenderStage::warm_up() {
   const body::Pose rest = body::Pose::Zero();
-  CameraBody posed = pose_in_camera(model_, target_, rest, options_.camera_from_body);
+  CameraBody posed = pose_in_camera(model_, target_, rest, camera_from_motion());
   for (Eigen::Vector3d& v : posed.vertices) v.z() += 3;
   caster_.update(posed.vertices);
-  caster_.cast(options_.camera, hits_);
+  caster_.cast(camera_, hits_);
 }
 
 cv::Mat RenderStage::background(const FramePacket& packet) {
@@ -84,10 +82,10 @@ void RenderStage::process(FramePacket& packet) {
     // A pose the solver could not make sense of (non-finite) is this frame's failure alone.
     try {
       const body::Pose pose(packet.target->pose);
-      const CameraBody posed = pose_in_camera(model_, target_, pose, options_.camera_from_body);
+      const CameraBody posed = pose_in_camera(model_, target_, pose, camera_from_motion());
       caster_.update(posed.vertices);
-      caster_.cast(options_.camera, hits_);
-      texturer_.shade_area(hits_, pose, options_.camera_from_body, packet.target_layer);
+      caster_.cast(camera_, hits_);
+      texturer_.shade_area(hits_, pose, camera_from_motion(), packet.target_layer);
       // The packet keeps this frame's depth: the next cast, if its box has the same size, would
       // write into a buffer shared with it.
       packet.target_depth = std::exchange(hits_.depth, cv::Mat());
@@ -97,8 +95,7 @@ void RenderStage::process(FramePacket& packet) {
         composite(packet.target_layer, inside, inside);
       }
     } catch (const InputError& e) {
-      packet.status = PacketStatus::failed;
-      packet.status_message = std::string("render: ") + e.what();
+      packet.mark(PacketStatus::render_failed, std::string("render: ") + e.what());
     }
   }
   if (options_.layout == Layout::side_by_side) frame = side_by_side(packet.image, frame);

@@ -32,8 +32,6 @@ enum class BackgroundMode {
 enum class Layout { output, side_by_side };
 
 struct RenderStageOptions {
-  Camera camera;  // the source camera (its distortion is not rendered)
-  Eigen::Matrix3d camera_from_body = Eigen::Matrix3d::Identity();  // the motion frame's rotation
   BackgroundMode background = BackgroundMode::inpainted;
   // The replacement background for frame `index`, BGR of any size (BackgroundMode::replacement).
   std::function<cv::Mat(int64_t index)> replacement;
@@ -48,6 +46,12 @@ class RenderStage : public MapStage {
   RenderStage(const body::BodyModel& model, const TargetModel& target, RenderStageOptions options);
   ~RenderStage() override;
   std::string name() const override { return "render"; }
+  // Draws the target where Retarget posed it, through the source camera (its distortion is not
+  // rendered); Detect's person mask, where there is one, tells the clean plate what to replace.
+  static StageContract declared() {
+    return {{PacketField::target}, {PacketField::target_layer}, true};
+  }
+  StageContract contract() const override { return declared(); }
   VideoInfo open(const VideoInfo& in) override;
   void process(FramePacket& packet) override;
 
@@ -57,6 +61,7 @@ class RenderStage : public MapStage {
 
   const body::BodyModel& model_;
   RenderStageOptions options_;
+  Camera camera_;            // the run's, from open()
   body::ShapedBody target_;  // β_t's rig with the target's deformed rest surface
   RayCaster caster_;
   ViewTexturer texturer_;

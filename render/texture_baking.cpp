@@ -3,12 +3,14 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
 #include "body/raster.h"
 #include "core/error.h"
+#include "core/frames.h"
 #include "render/body_overlay.h"
 #include "render/body_parts.h"
 
@@ -147,8 +149,6 @@ float weighted_median(std::vector<std::pair<float, float>>& samples) {
 
 }  // namespace
 
-Eigen::Matrix3d view_camera_from_motion() { return Eigen::Vector3d(1, -1, -1).asDiagonal(); }
-
 body::ShapedBody target_shaped_body(const body::BodyModel& model, const TargetModel& target) {
   body::ShapedBody shaped = model.shape(target.shape);
   if (target.rest_vertices.size() != shaped.vertices.size())
@@ -188,7 +188,8 @@ UvAtlas UvAtlas::build(const body::Mesh& mesh, int size) {
 TextureBaker::TextureBaker(const body::BodyModel& model, const TargetModel& target, const BakeOptions& options)
     : model_(model), body_(target_shaped_body(model, target)), options_(options) {
   if (options.texture_size < 16 || options.texture_size > 8192)
-    throw UsageError(fmt::format("texture baking: texture size {} is outside [16, 8192]", options.texture_size));
+    throw std::logic_error(
+        fmt::format("texture baking: texture size {} is outside [16, 8192]", options.texture_size));
   atlas_ = UvAtlas::build(model.mesh(), options.texture_size);
 }
 
@@ -206,7 +207,7 @@ void TextureBaker::bake(TargetView& view) const {
                                  view.pose.size(), body::kPoseSize));
   const body::Mesh& mesh = model_.mesh();
   const std::vector<Eigen::Vector3d> vertices =
-      pose_in_camera(model_, body_, body::Pose(view.pose), view_camera_from_motion()).vertices;
+      pose_in_camera(model_, body_, body::Pose(view.pose), camera_from_motion()).vertices;
   const std::vector<Eigen::Vector3d> normals = vertex_normals(mesh, vertices);
 
   const cv::Rect image_rect(0, 0, view.image.cols, view.image.rows);

@@ -15,10 +15,6 @@
 
 namespace doppel::render {
 
-// The camera frame from a view's motion frame: solver/types.h's camera_from_motion(), the frame
-// turned 180° about x.
-Eigen::Matrix3d view_camera_from_motion();
-
 // The target's rest surface on the rig of its shape: model.shape(β_t) with the deformed rest
 // vertices. Throws InputError when the vertex count is not the model's.
 body::ShapedBody target_shaped_body(const body::BodyModel& model, const TargetModel& target);

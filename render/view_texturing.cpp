@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/frames.h"
 #include "render/body_overlay.h"
 #include "render/texture_baking.h"
 
@@ -104,7 +106,7 @@ ViewTexturer::ViewTexturer(const body::BodyModel& model, const TargetModel& targ
     view.image = in.image;
     const body::Pose pose(in.pose);
     const std::vector<Eigen::Vector3d> vertices =
-        pose_in_camera(model, body, pose, view_camera_from_motion()).vertices;
+        pose_in_camera(model, body, pose, camera_from_motion()).vertices;
     const float nan = std::numeric_limits<float>::quiet_NaN();
     view.projection.assign(vertices.size(), {nan, nan});
     for (int v : mesh.surface) {
@@ -144,7 +146,7 @@ ViewTexturer::ViewTexturer(const body::BodyModel& model, const TargetModel& targ
           squareness[p] += s / 255.0;
         }
       }
-    const auto directions = part_directions(joints_, pose, view_camera_from_motion());
+    const auto directions = part_directions(joints_, pose, camera_from_motion());
     for (int p = 0; p < kBodyPartCount; ++p) {
       PartSummary& s = view.parts[p];
       s.seen_fraction = texels[p] ? static_cast<double>(seen[p]) / texels[p] : 0;
@@ -158,7 +160,7 @@ ViewTexturer::ViewTexturer(const body::BodyModel& model, const TargetModel& targ
 
 const PartSummary& ViewTexturer::summary(int view, BodyPart part) const {
   if (view < 0 || view >= view_count())
-    throw UsageError(fmt::format("view texturing: view {} of {}", view, view_count()));
+    throw std::logic_error(fmt::format("view texturing: view {} of {}", view, view_count()));
   return views_[view].parts[static_cast<int>(part)];
 }
 
@@ -178,11 +180,13 @@ cv::Vec3f ViewTexturer::median(const cv::Point2f& texel, float footprint) const 
 void ViewTexturer::shade(const HitBuffer& hits, const body::Pose& pose, const Eigen::Matrix3d& camera_from_motion,
                          cv::Mat& bgra) const {
   if (bgra.empty())
-    throw UsageError("view texturing: the output layer has no size; allocate it at the image's size");
+    throw std::logic_error(
+        "view texturing: the output layer has no size; allocate it at the image's size");
   const cv::Rect area = hits.area;
   if ((area & cv::Rect(0, 0, bgra.cols, bgra.rows)) != area)
-    throw UsageError(fmt::format("view texturing: the hit area {}x{}+{}+{} is not inside the {}x{} layer", area.width,
-                                 area.height, area.x, area.y, bgra.cols, bgra.rows));
+    throw std::logic_error(
+        fmt::format("view texturing: the hit area {}x{}+{}+{} is not inside the {}x{} layer",
+                    area.width, area.height, area.x, area.y, bgra.cols, bgra.rows));
   bgra.create(bgra.size(), CV_8UC4);
   bgra.setTo(cv::Scalar::all(0));
   if (area.empty()) return;
@@ -195,7 +199,7 @@ void ViewTexturer::shade_area(const HitBuffer& hits, const body::Pose& pose, con
   const cv::Rect area = hits.area;
   if (!area.empty() && (hits.triangle.size() != area.size() || hits.barycentric.size() != area.size() ||
                         hits.coverage.size() != area.size()))
-    throw UsageError("view texturing: the hit buffer's arrays are not the size of its area");
+    throw std::logic_error("view texturing: the hit buffer's arrays are not the size of its area");
   bgra.create(area.size(), CV_8UC4);
   bgra.setTo(cv::Scalar::all(0));
   if (area.empty()) return;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <set>
+#include <stdexcept>
 
 #include <Eigen/SVD>
 #include <Eigen/SparseCholesky>
@@ -55,10 +56,10 @@ bool body_between(const cv::Mat1b& body, const Eigen::Vector2d& p, const Eigen::
 
 SilhouetteView make_silhouette_view(const Camera& camera, const cv::Mat& mask, int height) {
   if (mask.empty() || mask.channels() != 1 || (mask.depth() != CV_32F && mask.depth() != CV_8U))
-    throw UsageError("person mask: need one channel of 8-bit or float values");
+    throw std::logic_error("person mask: need one channel of 8-bit or float values");
   if (mask.cols != camera.width || mask.rows != camera.height)
-    throw UsageError(fmt::format("person mask: {}x{} does not match the camera's {}x{}", mask.cols, mask.rows,
-                                 camera.width, camera.height));
+    throw std::logic_error(fmt::format("person mask: {}x{} does not match the camera's {}x{}",
+                                       mask.cols, mask.rows, camera.width, camera.height));
   cv::Mat1f probability;
   mask.convertTo(probability, CV_32F, mask.depth() == CV_8U ? 1.0 / 255 : 1.0);
   SilhouetteView view;

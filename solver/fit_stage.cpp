@@ -48,17 +48,8 @@ JointWeights joint_weights(const Observation& o) {
 
 }  // namespace
 
-Camera CameraOptions::make(int width, int height) const {
-  if (!calibration.empty()) return Camera::load(calibration, width, height);
-  if (focal_px > 0) return Camera::from_focal(width, height, focal_px);
-  return Camera::from_fov(width, height, fov_degrees);
-}
-
 FitStageOptions fit_stage_options(const Config& config, const BodyModel& model) {
   FitStageOptions o;
-  o.camera.calibration = config.get_string("camera.calibration");
-  o.camera.focal_px = config.get_double("camera.focal", 0, 1e6);
-  o.camera.fov_degrees = config.get_double("camera.fov", 1, 179);
   o.fit.pixel_sigma = config.get_double("fit.pixel_sigma", 1e-4, 1);
   o.fit.world_sigma = config.get_double("fit.world_sigma", 1e-4, 10);
   o.fit.prior_weight = config.get_double("fit.prior_weight", 0, 1e3);
@@ -107,7 +98,7 @@ FitStage::~FitStage() = default;
 VideoInfo FitStage::open(const VideoInfo& in) {
   if (in.fps.value() > 0) fps_ = in.fps.value();
   solve_frames_ = static_cast<int>(std::lround(options_.shape_solve_seconds * fps_));
-  fitter_.emplace(model_, options_.camera.make(in.width, in.height), options_.fit);
+  fitter_.emplace(model_, in.require_camera(name()), options_.fit);
   ShapedBody body = model_.shape(shape_);
   fitter_->set_shape(body);
   start_motion(std::move(body));
@@ -212,6 +203,9 @@ void FitStage::process(PacketPtr packet, const Emit& emit) {
     drain(emit);
     start_motion(std::move(*fitted.frozen));
   }
+  // No one in view is Detect's to say; a person seen and not fitted is this stage's failure.
+  if (fitted.fit.status != FitStatus::fitted && packet->pose && packet->pose->present)
+    packet->mark(PacketStatus::fit_failed, "fit: " + fitted.fit.message);
   packet->fit = std::move(fitted.fit);
   if (!smoother_) {
     smoothed(std::move(packet), {}, emit);

@@ -27,16 +27,7 @@
 
 namespace doppel::solver {
 
-// How the camera is known: a calibration file, else a focal length, else a field of view.
-struct CameraOptions {
-  std::string calibration;  // OpenCV YAML/XML
-  double focal_px = 0;      // > 0: this focal length
-  double fov_degrees = 60;  // horizontal
-  Camera make(int width, int height) const;
-};
-
 struct FitStageOptions {
-  CameraOptions camera;
   PoseFitOptions fit;
   double min_visibility = 0.3;   // landmarks below this are not used
   double shape_seconds = 2.0;    // length of the shape consensus; then the shape is frozen
@@ -51,7 +42,7 @@ struct FitStageOptions {
   ContactOptions contacts;
 };
 
-// The [camera] and [fit] sections of `config`; fit.shape is parsed against `model`'s shape space.
+// The [fit] section of `config`; fit.shape is parsed against `model`'s shape space.
 FitStageOptions fit_stage_options(const Config& config, const body::BodyModel& model);
 
 class FitStage : public Stage {
@@ -59,6 +50,8 @@ class FitStage : public Stage {
   FitStage(const body::BodyModel& model, const FitStageOptions& options);
   ~FitStage() override;
   std::string name() const override { return "fit"; }
+  static StageContract declared() { return {{PacketField::pose}, {PacketField::fit}, true}; }
+  StageContract contract() const override { return declared(); }
   VideoInfo open(const VideoInfo& in) override;
   void process(PacketPtr packet, const Emit& emit) override;
   void flush(const Emit& emit) override;

@@ -12,6 +12,7 @@
 #include "body/kinematics.h"
 #include "body/pose_jacobian.h"
 #include "core/camera.h"
+#include "core/frames.h"
 #include "solver/landmark_body.h"
 #include "solver/observation.h"
 
@@ -42,9 +43,9 @@ void landmark_residual(int i, const body::Vec3<T>& p, const body::Vec3<T>& hips,
     return;
   }
   const T sw(std::sqrt(w));
-  // Camera frame = M turned 180° about x. A point at or behind the camera is pulled forward
-  // rather than projected through the singularity.
-  const body::Vec3<T> c(p.x(), -p.y(), -p.z());
+  // A point at or behind the camera is pulled forward rather than projected through the
+  // singularity.
+  const body::Vec3<T> c = camera_from_motion(p);
   const T z = c.z() > T(0.05) ? c.z() : T(0.05);
   const T cz[3] = {c.x(), c.y(), z};
   T uv[2];
@@ -52,11 +53,10 @@ void landmark_residual(int i, const body::Vec3<T>& p, const body::Vec3<T>& hips,
   r[0] = sw * (uv[0] - T(observation.pixels[i].x())) / T(pixel_sigma);
   r[1] = sw * (uv[1] - T(observation.pixels[i].y())) / T(pixel_sigma);
   soft_l1<T, 2>(r);
-  const body::Vec3<T> d = p - hips;
+  const body::Vec3<T> d =
+      camera_from_motion(body::Vec3<T>(p - hips));  // the world landmarks' axes are C's
   const Eigen::Vector3d& o = observation.world[i];
-  r[2] = sw * (d.x() - T(o.x())) / T(world_sigma);
-  r[3] = sw * (-d.y() - T(o.y())) / T(world_sigma);
-  r[4] = sw * (-d.z() - T(o.z())) / T(world_sigma);
+  for (int k = 0; k < 3; ++k) r[2 + k] = sw * (d[k] - T(o[k])) / T(world_sigma);
   soft_l1<T, 3>(r + 2);
 }
 

@@ -9,7 +9,6 @@ namespace doppel::solver {
 
 RetargetStageOptions retarget_stage_options(const Config& config, const body::BodyModel& model) {
   RetargetStageOptions o;
-  o.camera = fit_stage_options(config, model).camera;
   const std::string spec = config.get_string("retarget.target_shape");
   o.target_shape = spec.empty() ? model.shapes().defaults() : body::parse_shape(model.shapes(), spec);
   RetargetOptions& r = o.retarget;
@@ -35,8 +34,7 @@ RetargetStage::RetargetStage(const body::BodyModel& model, const RetargetStageOp
 RetargetStage::~RetargetStage() = default;
 
 VideoInfo RetargetStage::open(const VideoInfo& in) {
-  view_.camera = options_.camera.make(in.width, in.height);
-  view_.camera_from_motion.linear() = camera_from_motion();
+  view_ = run_view(in.require_camera(name()));
   for (UserConstraint& c : options_.constraints)
     if (c.pixel && view_.camera.distorted()) {
       const cv::Point2d p = view_.camera.undistort({cv::Point2d(c.pixel->x(), c.pixel->y())})[0];
@@ -53,7 +51,6 @@ VideoInfo RetargetStage::open(const VideoInfo& in) {
 }
 
 SourceFrame RetargetStage::source_frame(const FramePacket& packet) {
-  if (!packet.fit) throw std::logic_error("RetargetStage needs the Fit stage before it");
   const BodyFit& fit = *packet.fit;
   if (fit.pose.size() != body::kPoseSize) return frames_->gap();
   if (!source_ || source_shape_ != fit.shape) {
@@ -74,21 +71,20 @@ SourceFrame RetargetStage::source_frame(const FramePacket& packet) {
 void RetargetStage::process(PacketPtr packet, const Emit& emit) {
   SourceFrame frame = source_frame(*packet);
   held_.push_back(std::move(packet));
-  if (options_.observer) observed_.push_back(frame);
+  sources_.push_back(frame);
   if (auto out = retargeter_->push(std::move(frame))) send(*out, emit);
 }
 
 void RetargetStage::send(const RetargetedFrame& frame, const Emit& emit) {
   PacketPtr packet = std::move(held_.front());
   held_.pop_front();
-  if (options_.observer) {
-    options_.observer(observed_.front(), frame, up_);
-    observed_.pop_front();
-  }
+  const SourceFrame& s = sources_.front();
   TargetBody t;
   if (frame.target.valid) t.pose = frame.target.pose;
   t.shape = options_.target_shape;
   t.constraints = frame.constraints;
+  t.source = {s.valid, s.pose, s.direct, {s.joints.begin(), s.joints.end()}, s.constraints, up_};
+  sources_.pop_front();
   packet->target = std::move(t);
   emit(std::move(packet));
 }

@@ -2,35 +2,31 @@
 // frame, by the sliding-window retargeter (solver/retargeter.h). The source is carried to the
 // target's size (solver/source_mapping.h), its foot contacts become pins (solver/foot_pins.h), the
 // user's constraints are added per frame. Packets are held for the
-// lookahead: frame k leaves once frame k + L has come in, carrying a TargetBody.
+// lookahead: frame k leaves once frame k + L has come in, carrying a TargetBody with the source
+// frame it was made from (for the run's constraint figures, scored on the sink's side).
 #pragma once
 
 #include <deque>
-#include <functional>
 #include <memory>
 #include <optional>
 
 #include "body/body_model.h"
 #include "core/config.h"
 #include "core/stage.h"
-#include "solver/fit_stage.h"
+#include "solver/contacts.h"
 #include "solver/retargeter.h"
 #include "solver/source_frames.h"
 
 namespace doppel::solver {
 
 struct RetargetStageOptions {
-  CameraOptions camera;  // the Fit stage's: 2D constraints are in its image
   RetargetOptions retarget;
   Eigen::VectorXd target_shape;
   bool scale_path = true;  // solver/source_mapping.h
   std::vector<UserConstraint> constraints;  // positions in M; pixels as in the image (distorted)
-  // Called on the stage's thread for every frame it hands on, with the source frame it was made
-  // from and the floor's normal in M: for reports of the constraint errors (eval/retarget_evaluation.h).
-  std::function<void(const SourceFrame&, const RetargetedFrame&, const Eigen::Vector3d& up)> observer;
 };
 
-// The [camera] and [retarget] sections of `config`, retarget.target_shape parsed against
+// The [retarget] section of `config`, retarget.target_shape parsed against
 // `model`'s shape space (default shape when empty); `constraints` is left to the caller.
 RetargetStageOptions retarget_stage_options(const Config& config, const body::BodyModel& model);
 
@@ -39,6 +35,9 @@ class RetargetStage : public Stage {
   RetargetStage(const body::BodyModel& model, const RetargetStageOptions& options);
   ~RetargetStage() override;
   std::string name() const override { return "retarget"; }
+  // The camera is the source's: 2D constraints are in its image.
+  static StageContract declared() { return {{PacketField::fit}, {PacketField::target}, true}; }
+  StageContract contract() const override { return declared(); }
   VideoInfo open(const VideoInfo& in) override;
   void process(PacketPtr packet, const Emit& emit) override;
   void flush(const Emit& emit) override;
@@ -60,7 +59,7 @@ class RetargetStage : public Stage {
   std::unique_ptr<body::ShapedBody> source_;
   std::optional<FootPoints> source_feet_;
   std::deque<PacketPtr> held_;
-  std::deque<SourceFrame> observed_;  // the held packets' source frames, for the observer
+  std::deque<SourceFrame> sources_;                // the held packets' source frames
   Eigen::Vector3d up_ = Eigen::Vector3d::UnitY();  // the floor's normal in M, once the fit found it
 };
 

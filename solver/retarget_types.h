@@ -22,37 +22,24 @@
 
 #include "body/kinematics.h"
 #include "core/camera.h"
+#include "core/frames.h"
+#include "core/target_constraint.h"
 
 namespace doppel::solver {
-
-// A point carried rigidly by a driving joint of the target: the joint itself, or a surface point
-// (a heel, a toe tip), given at its place on the target's rest body.
-struct Effector {
-  int joint = 0;
-  Eigen::Vector3d rest = Eigen::Vector3d::Zero();
-  std::string name;  // for reports: the joint's or the landmark's name
-};
-
-enum class ConstraintKind { position_3d, image_2d };
-
-// Where constraints come from; reports give each its own row.
-enum ConstraintGroup : int { feet_3d, file_3d, file_2d };
-inline constexpr std::array<const char*, 3> kConstraintGroupNames = {"feet_3d", "file_3d", "file_2d"};
-
-// Where an effector must be in one frame.
-struct Constraint {
-  Effector effector;
-  ConstraintKind kind = ConstraintKind::position_3d;
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // 3D: in M
-  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();     // 2D: ideal pinhole pixels
-  int group = feet_3d;
-};
 
 // The camera 2D constraints are seen through: intrinsics and where the camera is in M.
 struct RetargetView {
   Camera camera;
   Eigen::Isometry3d camera_from_motion = Eigen::Isometry3d::Identity();
 };
+
+// A run's view: its source camera, with M sharing the camera's origin (core/frames.h).
+inline RetargetView run_view(const Camera& camera) {
+  RetargetView view;
+  view.camera = camera;
+  view.camera_from_motion.linear() = camera_from_motion();
+  return view;
+}
 
 // Defaults: the paper's λ; the rest chosen on CMU walks, jumps, kicks and boxing between builds of
 // 1.88 m and 1.52 m (tests/solver/retarget_evaluation_test.cpp). W₁ trades how firmly constraints

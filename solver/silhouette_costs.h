@@ -23,6 +23,7 @@
 #include "body/landmarks.h"
 #include "body/scalar_part.h"
 #include "core/camera.h"
+#include "core/frames.h"
 #include "solver/observation.h"
 #include "solver/pose_costs.h"
 
@@ -284,8 +285,9 @@ struct ViewCost {
 
   template <class T>
   static body::Vec3<T> to_camera(const body::Vec3<T>& m) {
-    const T z = -m.z();
-    return {m.x(), -m.y(), z > T(0.05) ? z : T(0.05)};
+    body::Vec3<T> c = camera_from_motion(m);
+    if (!(c.z() > T(0.05))) c.z() = T(0.05);
+    return c;
   }
 
   // T = double, or Dual for the derivatives by (β, pose) too.

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include <Eigen/SVD>
 #include <ceres/ceres.h>
@@ -21,8 +22,8 @@ namespace doppel::solver {
 
 ShapedPoser::ShapedPoser(const body::BodyModel& model) : model_(model) {
   if (model.shapes().size() != kShapeSize)
-    throw UsageError(fmt::format("target fit: the shape space has {} parameters, not {}", model.shapes().size(),
-                                 kShapeSize));
+    throw std::logic_error(fmt::format("target fit: the shape space has {} parameters, not {}",
+                                       model.shapes().size(), kShapeSize));
   const body::Mesh& mesh = model.mesh();
   basis_index_.assign(mesh.vertices.size(), -1);
   std::vector<std::vector<int>> groups;
@@ -154,7 +155,7 @@ TargetFitResult fit_target(const body::BodyModel& model, const std::vector<Targe
   auto say = [&](const std::string& m) {
     if (progress) progress(m);
   };
-  if (views.empty()) throw UsageError("target fit: no views");
+  if (views.empty()) throw std::logic_error("target fit: no views");
   const int count = static_cast<int>(views.size());
   TargetFitResult result;
   const Clock::time_point start = Clock::now();
@@ -172,8 +173,8 @@ TargetFitResult fit_target(const body::BodyModel& model, const std::vector<Targe
     if (view.mask.empty()) throw InputError(names[k] + ": no person mask");
     try {
       silhouettes[k] = make_silhouette_view(view.camera, view.mask, options.silhouette_height);
-    } catch (const UsageError& e) {
-      throw UsageError(names[k] + ": " + e.what());
+    } catch (const std::logic_error& e) {
+      throw std::logic_error(names[k] + ": " + e.what());
     }
     if (cv::countNonZero(silhouettes[k].mask) < 100) throw InputError(names[k] + ": the person mask is empty");
   }

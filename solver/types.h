@@ -1,11 +1,6 @@
 // What the solvers exchange: frames of reference, motions, feet and the floor.
 //
-// Frames. The camera frame C is DESIGN §5's (x right, y down, z forward, metres) and is the world
-// frame. Body poses (body/kinematics.h) are expressed in the motion frame M = C turned 180° about
-// x (x right, y up, z toward the camera): the body model is y-up, so an upright body facing the
-// camera has a near-zero root rotation in M, far from the axis-angle's half-turn singularity, and
-// a motion written as BVH is y-up as BVH readers expect. A point p in M is camera_from_motion()·p
-// in C.
+// The frames (camera C, motion M) and the turn between them are core/frames.h's.
 #pragma once
 
 #include <array>
@@ -14,10 +9,9 @@
 #include <Eigen/Core>
 
 #include "body/kinematics.h"
+#include "core/frames.h"
 
 namespace doppel::solver {
-
-inline Eigen::Matrix3d camera_from_motion() { return Eigen::Vector3d(1, -1, -1).asDiagonal(); }
 
 // One frame of a motion; `valid` false marks a gap (no pose known there).
 struct MotionFrame {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -11,6 +12,7 @@
 #include "core/clock.h"
 #include "stream/packet_queue.h"
 #include "stream/resources.h"
+#include "stream/stage_chain.h"
 #include "stream/trace.h"
 
 namespace doppel::stream {
@@ -46,6 +48,10 @@ Pipeline::Pipeline(std::unique_ptr<io::Source> source, std::vector<std::unique_p
       sink_(std::move(sink)),
       options_(std::move(options)),
       impl_(std::make_unique<Impl>()) {
+  std::vector<StageContract> chain;
+  for (const auto& s : stages_) chain.push_back(s->contract());
+  if (const auto gap = find_gap(chain, options_.camera.has_value()))
+    throw std::logic_error("pipeline: " + describe(*gap, stages_[gap->stage]->name()));
   impl_->threads = stages_.size() + 2;
   impl_->cpu_so_far = std::make_unique<std::atomic<int64_t>[]>(impl_->threads);
   for (size_t i = 0; i < impl_->threads; ++i) impl_->cpu_so_far[i].store(0);
@@ -219,6 +225,7 @@ RunResult Pipeline::run() {
   if (options_.max_frames >= 0 && (info.frame_count < 0 || info.frame_count > options_.max_frames)) {
     info.frame_count = options_.max_frames;
   }
+  if (options_.camera) info.camera = options_.camera;
   for (auto& stage : stages_) info = stage->open(info);
   sink_->open(info);
 

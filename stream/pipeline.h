@@ -19,6 +19,8 @@ namespace doppel::stream {
 
 struct PipelineOptions {
   size_t queue_capacity = 4;
+  // The source camera, built once per run and handed to every stage's open() (VideoInfo::camera).
+  std::optional<Camera> camera;
   // Drop at the source when the first queue is full (live inputs) instead of blocking.
   bool drop_when_full = false;
   // Pace the source at its frame rate, like a camera (a file standing in for a live input).
@@ -56,6 +58,8 @@ struct RunResult {
 
 class Pipeline {
  public:
+  // Throws std::logic_error naming the stage and what it lacks when a stage reads a field no
+  // earlier one writes or needs a camera `options` does not give (stream/stage_chain.h).
   Pipeline(std::unique_ptr<io::Source> source, std::vector<std::unique_ptr<Stage>> stages,
            std::unique_ptr<io::Sink> sink, PipelineOptions options);
   ~Pipeline();

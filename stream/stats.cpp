@@ -100,7 +100,9 @@ void RunStats::record(const FramePacket& packet, int64_t written_ns) {
     recent_next_ = (recent_next_ + 1) % kRecentWrites;
   }
   last_capture_ns_ = packet.capture_ns;
-  if (packet.status == PacketStatus::failed) ++frames_failed_;
+  ++by_status_[static_cast<size_t>(packet.status)];
+  if (packet.status != PacketStatus::ok && packet.status != PacketStatus::no_person)
+    ++frames_failed_;
   latency_.add(written_ns - packet.capture_ns);
   const StageTiming* previous = nullptr;
   for (const auto& t : packet.timings) {
@@ -165,10 +167,16 @@ nlohmann::json to_json(const Percentiles& p) {
 std::string RunStats::summary() const {
   std::string drops;
   for (const auto& [reason, count] : drops_) drops += fmt::format(", {} {}", count, reason);
+  std::string failed;
+  for (PacketStatus s :
+       {PacketStatus::pose_failed, PacketStatus::fit_failed, PacketStatus::render_failed})
+    if (frames_with(s)) failed += fmt::format(", {} {}", frames_with(s), packet_status_name(s));
+  const int64_t alone = frames_with(PacketStatus::no_person);
   std::string s = fmt::format(
-      "frames: {} in, {} out, {} dropped{}{} | {:.2f} s, {:.1f} fps\n", frames_in_, frames_out_,
+      "frames: {} in, {} out, {} dropped{}{}{} | {:.2f} s, {:.1f} fps\n", frames_in_, frames_out_,
       dropped(), drops.empty() ? "" : " (" + drops.substr(2) + ")",
-      frames_failed_ ? fmt::format(", {} failed", frames_failed_) : "",
+      alone ? fmt::format(", {} with no person in view", alone) : "",
+      frames_failed_ ? fmt::format(", {} failed ({})", frames_failed_, failed.substr(2)) : "",
       static_cast<double>(wall_ns_) / 1e9, fps());
   s += fmt::format("cpu: {:.1f} ms per frame (all threads), peak RSS {:.0f} MB\n", cpu_ms_per_frame(), peak_rss_mb());
   s += fmt::format("  {:<22} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}\n", "time (ms)", "p50", "p95", "p99",
@@ -186,6 +194,12 @@ nlohmann::json RunStats::to_json() const {
   j["frames_in"] = frames_in_;
   j["frames_out"] = frames_out_;
   j["frames_failed"] = frames_failed_;
+  nlohmann::json statuses = nlohmann::json::object();
+  for (size_t i = 1; i < kPacketStatuses; ++i) {
+    const auto status = static_cast<PacketStatus>(i);
+    statuses[packet_status_name(status)] = frames_with(status);
+  }
+  j["frames_by_status"] = statuses;  // every status but ok, no_person included
   j["dropped"] = dropped();
   j["drops"] = drops_;
   j["wall_s"] = static_cast<double>(wall_ns_) / 1e9;

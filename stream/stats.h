@@ -2,6 +2,7 @@
 // per queue hop. Filled by the sink thread only; read after the run.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -67,7 +68,10 @@ class RunStats {
 
   int64_t frames_in() const { return frames_in_; }
   int64_t frames_out() const { return frames_out_; }
+  // Frames written whose status is a failure (pose_failed, fit_failed, render_failed), and the
+  // count of each status but ok by core/frame_packet.h's name (no_person apart: not a failure).
   int64_t frames_failed() const { return frames_failed_; }
+  int64_t frames_with(PacketStatus status) const { return by_status_[static_cast<size_t>(status)]; }
   int64_t dropped() const;
   const std::map<std::string, int64_t>& drops() const { return drops_; }
   double fps() const;
@@ -93,6 +97,7 @@ class RunStats {
  private:
   std::vector<std::string> names_;
   int64_t frames_in_ = 0, frames_out_ = 0, frames_failed_ = 0, wall_ns_ = 0;
+  std::array<int64_t, kPacketStatuses> by_status_{};
   int64_t cpu_ns_ = 0, peak_rss_ = 0;
   std::vector<int64_t> stage_cpu_ns_;
   // Steady-clock times of the first write and of the last kRecentWrites (a ring, oldest at

@@ -204,5 +204,27 @@ TEST(Cli, RunDrawsThePoseOnTheDancerWhenAsked) {
   EXPECT_THAT(bad.err, HasSubstr("run.overlay"));
 }
 
+// A chain the settings make without a stage's input is refused before the first frame, naming the
+// setting that asked for the stage and the one its input needs.
+TEST(Cli, SettingsThatLeaveAStageWithoutItsInputAreAUsageErrorNamingThem) {
+  TempDir dir;
+  const std::string clip = quote(shared("data/real/dance_1080p30.mp4").string());
+  for (const auto& [set, message] :
+       {std::pair{
+            " --set run.detect=false --set run.fit=true",
+            "run.fit = true reads the person's landmarks (Detect's): it needs run.detect = true"},
+        std::pair{" --set run.overlay=target",
+                  "run.overlay = \"target\" reads the retargeted target pose (Retarget's): it "
+                  "needs run.retarget = true"},
+        std::pair{" --set run.fit=true --set run.overlay=target",
+                  "run.overlay = \"target\" reads the retargeted target pose (Retarget's): it "
+                  "needs run.retarget = true"}}) {
+    const auto r =
+        sh("$DOPPEL run -i " + clip + " -o " + quote((dir / "out.y4m").string()) + set, dir);
+    EXPECT_EQ(r.status, 2) << set;
+    EXPECT_THAT(r.err, HasSubstr(message)) << set;
+  }
+}
+
 }  // namespace
 }  // namespace doppel::testing

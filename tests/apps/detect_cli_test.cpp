@@ -104,7 +104,9 @@ TEST(DetectCli, First20FramesOfTheClipAreAllPresentInOrder) {
              quote((dir / "none.jsonl").string()),
          dir);
   EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.err, HasSubstr("--poses-out writes what Detect finds: it needs run.detect = true"));
+  EXPECT_THAT(
+      r.err,
+      HasSubstr("--poses-out reads the person's landmarks (Detect's): it needs run.detect = true"));
 }
 
 TEST(DetectCli, ErrorsNameTheFile) {

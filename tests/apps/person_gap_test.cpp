@@ -3,10 +3,12 @@
 // they take him up again when he returns.
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -39,10 +41,16 @@ TEST_F(RenderRunCli, APersonLeavingForThreeSecondsIsLetGoAndTakenUpAgain) {
   for (size_t i = 0; i < inputs.size(); ++i)
     cv::imwrite((dir / "in" / (std::to_string(1000 + i) + ".png")).string(), inputs[i]);
 
-  const Shell r = sh("$DOPPEL run -q -i " + quote((dir / "in").string()) + " --target " + quote(target().string()) +
-                         " -o " + quote((dir / "out").string() + "/"),
+  const fs::path stats = dir / "stats.json";
+  const Shell r = sh("$DOPPEL run -q -i " + quote((dir / "in").string()) + " --target " +
+                         quote(target().string()) + " -o " + quote((dir / "out").string() + "/") +
+                         " --stats-json " + quote(stats.string()),
                      dir);
   ASSERT_EQ(r.status, 0) << r.err;
+  // Each empty frame is counted as one with no person in view, apart from the failures: none.
+  const nlohmann::json counts = nlohmann::json::parse(std::ifstream(stats));
+  EXPECT_EQ(counts["frames_by_status"]["no_person"], kGap) << counts["frames_by_status"];
+  EXPECT_EQ(counts["frames_failed"], 0) << counts["frames_by_status"];
   const auto changed = [&](size_t i) {
     char name[16];
     std::snprintf(name, sizeof name, "%06zu.png", i);

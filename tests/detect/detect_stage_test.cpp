@@ -1,5 +1,7 @@
 // The Detect stage as the pipeline runs it: the packet gets the pose, a frame without a person
-// stays an ordinary (not failed) packet, and smoothing follows the configuration.
+// is counted apart (no_person, not a failure), a person whose landmarks are refused is a failure
+// (pose_failed), and smoothing follows the configuration.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -47,13 +49,27 @@ TEST(DetectStage, FillsThePacketWithThePersonInAPhoto) {
   EXPECT_EQ(cv::norm(p.image, bgr, cv::NORM_INF), 0);
 }
 
-TEST(DetectStage, ABlankFrameIsNotPresentAndNotAFailure) {
+TEST(DetectStage, APersonFoundWhoseLandmarksAreRefusedIsAPoseFailure) {
+  Config config = Config::defaults();
+  config.set("detect.min_presence=1");  // no landmark model is ever that sure
+  DetectStage stage(detect_stage_options(config));
+  FramePacket p = packet_of(messi());
+  stage.process(p);
+  EXPECT_EQ(p.status, PacketStatus::pose_failed);
+  EXPECT_THAT(p.status_message,
+              ::testing::HasSubstr("a person was found but not their landmarks (presence 0."));
+  EXPECT_THAT(p.status_message, ::testing::HasSubstr("< detect.min_presence 1)"));
+  ASSERT_TRUE(p.pose.has_value());
+  EXPECT_FALSE(p.pose->present);
+}
+
+TEST(DetectStage, ABlankFrameIsNotPresentAndCountedApartFromTheFailures) {
   DetectStage stage(detect_stage_options(Config::defaults()));
   cv::Mat blank(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
   FramePacket p = packet_of(blank);
   stage.process(p);
-  EXPECT_EQ(p.status, PacketStatus::ok);
-  EXPECT_TRUE(p.status_message.empty());
+  EXPECT_EQ(p.status, PacketStatus::no_person);
+  EXPECT_EQ(p.status_message, "detect: no person in view");
   ASSERT_TRUE(p.pose.has_value());
   EXPECT_FALSE(p.pose->present);
   EXPECT_TRUE(p.pose->mask.empty());

@@ -16,6 +16,7 @@
 
 #include "body/body_model.h"
 #include "core/error.h"
+#include "core/frames.h"
 #include "eval/synth_benchmark.h"
 #include "eval/synth_config.h"
 #include "io/constraints_file.h"
@@ -205,7 +206,7 @@ TEST_F(SynthTest, TruthIsSelfConsistent) {
       for (int f = 0; f < solver::kFootPoints; ++f) {
         if (!l["contacts"][names[f]].get<bool>()) continue;
         ++contacts;
-        const Eigen::Vector3d p = solver::camera_from_motion() * at[f];
+        const Eigen::Vector3d p = camera_from_motion() * at[f];
         EXPECT_LT(std::abs(floor_normal.dot(p - floor_point) - feet.rest_heights()[f]), 0.02) << c["name"] << " frame " << k;
       }
     }

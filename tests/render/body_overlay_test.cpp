@@ -1,4 +1,5 @@
 #include "render/body_overlay.h"
+#include "core/frames.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -13,8 +14,8 @@ const body::BodyModel& model() {
   return m;
 }
 
-// solver::camera_from_motion(): the motion frame is the camera frame turned 180° about x.
-const Eigen::Matrix3d kCameraFromMotion = Eigen::Vector3d(1, -1, -1).asDiagonal();
+// camera_from_motion(): the motion frame is the camera frame turned 180° about x.
+const Eigen::Matrix3d kCameraFromMotion = camera_from_motion();
 
 const Camera kCamera = Camera::from_fov(640, 480, 60);
 
@@ -182,13 +183,13 @@ TEST(BodyOverlay, ClipsBodiesAroundAndBesideTheCamera) {
 
 TEST(BodyOverlay, RejectsAFrameOfAnotherSizeAndABadStyle) {
   cv::Mat frame(100, 100, CV_8UC3, cv::Scalar::all(0));
-  EXPECT_THROW(draw_body(frame, kCamera, model().mesh(), in_view()), UsageError);
+  EXPECT_THROW(draw_body(frame, kCamera, model().mesh(), in_view()), std::logic_error);
   cv::Mat grey(kCamera.height, kCamera.width, CV_8UC1, cv::Scalar::all(0));
-  EXPECT_THROW(draw_body(grey, kCamera, model().mesh(), in_view()), UsageError);
+  EXPECT_THROW(draw_body(grey, kCamera, model().mesh(), in_view()), std::logic_error);
   cv::Mat right(kCamera.height, kCamera.width, CV_8UC3, cv::Scalar::all(0));
   OverlayStyle style;
   style.opacity = 1.5;
-  EXPECT_THROW(draw_body(right, kCamera, model().mesh(), in_view(), style), UsageError);
+  EXPECT_THROW(draw_body(right, kCamera, model().mesh(), in_view(), style), std::logic_error);
 }
 
 }  // namespace

@@ -149,14 +149,14 @@ TEST(CleanPlate, APreparedPlateIsThePlateOfAnUnpreparedOne) {
   try {
     prepared.prepare({w + 1, h});
     ADD_FAILURE() << "no error for another size";
-  } catch (const UsageError& e) {
+  } catch (const std::logic_error& e) {
     EXPECT_THAT(e.what(), HasSubstr("prepared for frames of 96×64, not 97×64"));
   }
   CleanPlate empty;
-  EXPECT_THROW(empty.prepare({0, 10}), UsageError);
+  EXPECT_THROW(empty.prepare({0, 10}), std::logic_error);
   CleanPlate other;
   other.prepare({w, h});
-  EXPECT_THROW(other.update(scene(w, h + 2), cv::Mat()), UsageError);
+  EXPECT_THROW(other.update(scene(w, h + 2), cv::Mat()), std::logic_error);
 }
 
 // The medians are taken only where a frame asks for the plate (its actor's area) and when their
@@ -282,14 +282,14 @@ TEST(CleanPlate, AnExemplarFillWithNothingToCopyFallsBackToTelea) {
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(filled[c], seen[c], 40) << "channel " << c;
 }
 
-TEST(CleanPlate, BadFramesAndMasksAreUsageErrors) {
+TEST(CleanPlate, BadFramesAndMasksAreInternalErrors) {
   CleanPlate plate;
   const cv::Mat frame = scene(64, 48);
   plate.update(frame, cv::Mat::zeros(48, 64, CV_8UC1));
   const auto message = [&](const cv::Mat& f, const cv::Mat& m, cv::Rect area = {}) {
     try {
       plate.update(f, m, area);
-    } catch (const UsageError& e) {
+    } catch (const std::logic_error& e) {
       return std::string(e.what());
     }
     return std::string("no error");
@@ -306,12 +306,12 @@ TEST(CleanPlate, BadFramesAndMasksAreUsageErrors) {
   try {
     plate.replace_occluded(small);
     ADD_FAILURE() << "no error for a 32×48 frame";
-  } catch (const UsageError& e) {
+  } catch (const std::logic_error& e) {
     EXPECT_THAT(e.what(), HasSubstr("64×48 like the updates', not CV_8UC3 32×48"));
   }
   CleanPlateOptions bad;
   bad.history = 0;
-  EXPECT_THROW(CleanPlate{bad}, UsageError);
+  EXPECT_THROW(CleanPlate{bad}, std::logic_error);
 }
 
 // Diagonal stripes, period 8: a hole in them is filled so that the stripes continue.
@@ -336,10 +336,10 @@ TEST(ExemplarInpaint, StripesContinueThroughTheHole) {
   EXPECT_EQ(cv::norm(filled, damaged, cv::NORM_INF, ~hole), 0);  // known pixels untouched
 }
 
-TEST(ExemplarInpaint, BadInputIsAUsageError) {
+TEST(ExemplarInpaint, BadInputIsRefused) {
   const cv::Mat image = scene(32, 32);
-  EXPECT_THROW(exemplar_inpaint(image, cv::Mat::zeros(32, 31, CV_8UC1)), UsageError);
-  EXPECT_THROW(exemplar_inpaint(image, cv::Mat::zeros(32, 32, CV_8UC1), 8), UsageError);
+  EXPECT_THROW(exemplar_inpaint(image, cv::Mat::zeros(32, 31, CV_8UC1)), std::logic_error);
+  EXPECT_THROW(exemplar_inpaint(image, cv::Mat::zeros(32, 32, CV_8UC1), 8), std::logic_error);
   EXPECT_THROW(exemplar_inpaint(image, cv::Mat(32, 32, CV_8UC1, cv::Scalar(255))), UsageError);  // nothing known
   EXPECT_EQ(cv::norm(exemplar_inpaint(image, cv::Mat::zeros(32, 32, CV_8UC1)), image, cv::NORM_INF), 0);
 }

@@ -43,11 +43,11 @@ TEST(Compositing, HalfCoverageBlendsRoundedToNearest) {
       }
 }
 
-TEST(Compositing, MismatchedLayersAreUsageErrors) {
+TEST(Compositing, MismatchedLayersAreInternalErrors) {
   cv::Mat out;
-  EXPECT_THROW(composite(noise(8, 8, CV_8UC3, 1), noise(8, 8, CV_8UC3, 2), out), UsageError);
-  EXPECT_THROW(composite(noise(8, 8, CV_8UC4, 1), noise(9, 8, CV_8UC3, 2), out), UsageError);
-  EXPECT_THROW(side_by_side(noise(8, 8, CV_8UC3, 1), noise(8, 8, CV_8UC1, 2)), UsageError);
+  EXPECT_THROW(composite(noise(8, 8, CV_8UC3, 1), noise(8, 8, CV_8UC3, 2), out), std::logic_error);
+  EXPECT_THROW(composite(noise(8, 8, CV_8UC4, 1), noise(9, 8, CV_8UC3, 2), out), std::logic_error);
+  EXPECT_THROW(side_by_side(noise(8, 8, CV_8UC3, 1), noise(8, 8, CV_8UC1, 2)), std::logic_error);
 }
 
 TEST(Compositing, SideBySidePutsTheSourceLeftAndTheResultRight) {

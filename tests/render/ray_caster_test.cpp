@@ -1,4 +1,5 @@
 #include "render/ray_caster.h"
+#include "core/frames.h"
 
 #include <cmath>
 #include <limits>
@@ -37,7 +38,7 @@ std::vector<Eigen::Vector3d> posed(const Eigen::Vector3d& shift, bool arms_up = 
   set_rotation(pose, body::right_shoulder, {0, 0, arms_up ? -1.6 : -0.7});
   set_rotation(pose, body::right_knee, {0.8, 0, 0});
   pose.tail<3>() = shift;
-  return pose_in_camera(model(), shape, pose, solver::camera_from_motion()).vertices;
+  return pose_in_camera(model(), shape, pose, camera_from_motion()).vertices;
 }
 
 // About 3 m in front of the camera, its middle near the optical axis.
@@ -274,13 +275,14 @@ TEST(RayCaster, ATriangleAcrossTheNearPlaneIsTracedWhereverItIsSeen) {
 TEST(RayCaster, RejectsBadInput) {
   const auto& mesh = model().mesh();
   const int n = static_cast<int>(mesh.vertices.size());
-  EXPECT_THROW(RayCaster(mesh.triangles, n, 0), UsageError);
-  EXPECT_THROW(RayCaster({}, n), UsageError);
-  EXPECT_THROW(RayCaster({{0, 1, n}}, n), UsageError);
+  EXPECT_THROW(RayCaster(mesh.triangles, n, 0), std::logic_error);
+  EXPECT_THROW(RayCaster({}, n), std::logic_error);
+  EXPECT_THROW(RayCaster({{0, 1, n}}, n), std::logic_error);
   RayCaster caster = make_caster();
   HitBuffer hits;
-  EXPECT_THROW(caster.cast(kCamera, hits), UsageError);
-  EXPECT_THROW(caster.update(std::vector<Eigen::Vector3d>(n - 1, Eigen::Vector3d::Zero())), UsageError);
+  EXPECT_THROW(caster.cast(kCamera, hits), std::logic_error);
+  EXPECT_THROW(caster.update(std::vector<Eigen::Vector3d>(n - 1, Eigen::Vector3d::Zero())),
+               std::logic_error);
   auto vertices = posed(kInView + Eigen::Vector3d(0.5, 0, 0));
   vertices[mesh.surface.back()].y() = std::nan("");
   const cv::Rect good = cast(caster, posed(kInView)).area;
@@ -288,7 +290,7 @@ TEST(RayCaster, RejectsBadInput) {
   // The bad frame changed nothing.
   caster.cast(kCamera, hits);
   EXPECT_EQ(hits.area, good);
-  EXPECT_THROW(caster.cast(Camera{}, hits), UsageError);
+  EXPECT_THROW(caster.cast(Camera{}, hits), std::logic_error);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The Render stage on a synthetic stream: a textured background, a source actor (a filled
 // ellipse and its mask) swaying over it, and a synthetic target walking in place.
 #include "render/render_stage.h"
+#include "core/frames.h"
 
 #include <cmath>
 #include <memory>
@@ -64,13 +65,12 @@ Frame frame(int i) {
 
 std::unique_ptr<RenderStage> stage(Layout layout) {
   RenderStageOptions options;
-  options.camera = kCamera;
-  options.camera_from_body = solver::camera_from_motion();
   options.layout = layout;
   auto s = std::make_unique<RenderStage>(body_model(), target(), options);
   VideoInfo info;
   info.width = kCamera.width;
   info.height = kCamera.height;
+  info.camera = kCamera;
   s->open(info);
   return s;
 }

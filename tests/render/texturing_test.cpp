@@ -9,6 +9,7 @@
 
 #include "../body/model.h"
 #include "core/error.h"
+#include "core/frames.h"
 #include "eval/image_metrics.h"
 #include "eval/synthetic_target.h"
 #include "render/body_overlay.h"
@@ -223,11 +224,13 @@ TEST(Texturing, LayerHoldsColourWhereCoveredAndNothingElse) {
   const body::BodyModel& model = body_model();
   const body::Pose pose = eval::turned_pose(60);
   RayCaster caster(model.mesh().triangles, static_cast<int>(model.mesh().vertices.size()), 1);
-  caster.update(pose_in_camera(model, target_shaped_body(model, s.target), pose, view_camera_from_motion()).vertices);
+  caster.update(
+      pose_in_camera(model, target_shaped_body(model, s.target), pose, camera_from_motion())
+          .vertices);
   HitBuffer hits;
   caster.cast(kCamera, hits);
   cv::Mat bgra(kCamera.height, kCamera.width, CV_8UC3, cv::Scalar::all(99));
-  s.texturer.shade(hits, pose, view_camera_from_motion(), bgra);
+  s.texturer.shade(hits, pose, camera_from_motion(), bgra);
   ASSERT_EQ(bgra.type(), CV_8UC4);
   int covered = 0, dark = 0, wrong = 0;
   for (int y = 0; y < bgra.rows; ++y)
@@ -262,7 +265,7 @@ TEST(Texturing, SummariesSayFromWhereEachViewSawEachPart) {
   EXPECT_GT(front.squareness, 0.5);
   EXPECT_LT(front.squareness, 1.0);
   EXPECT_GT(s.texturer.summary(0, BodyPart::head).seen_fraction, 0.2);
-  EXPECT_THROW(s.texturer.summary(8, BodyPart::torso), UsageError);
+  EXPECT_THROW(s.texturer.summary(8, BodyPart::torso), std::logic_error);
 }
 
 TEST(Texturing, SingleFrontViewWarnsOfTheBackAndTheMedianFillsIt) {
@@ -306,7 +309,7 @@ TEST(Texturing, RejectsInconsistentInput) {
   view.pose.resize(5);
   EXPECT_THROW(baker.bake(view), InputError);
   EXPECT_THROW(baker.median_texture(s.target.views), InputError);  // baked at 512, not 64
-  EXPECT_THROW(TextureBaker(model, s.target, {.texture_size = 4}), UsageError);
+  EXPECT_THROW(TextureBaker(model, s.target, {.texture_size = 4}), std::logic_error);
 
   TargetModel broken = s.target;
   broken.views[1].visibility = cv::Mat1b(64, 64, uchar(0));
@@ -316,7 +319,8 @@ TEST(Texturing, RejectsInconsistentInput) {
   EXPECT_THROW(ViewTexturer(model, broken), InputError);
 
   cv::Mat empty;
-  EXPECT_THROW(s.texturer.shade(HitBuffer{}, eval::turned_pose(0), view_camera_from_motion(), empty), UsageError);
+  EXPECT_THROW(s.texturer.shade(HitBuffer{}, eval::turned_pose(0), camera_from_motion(), empty),
+               std::logic_error);
 }
 
 }  // namespace

@@ -34,6 +34,7 @@ class FitStageTest : public ::testing::Test {
     VideoInfo info;
     info.width = 1280;
     info.height = 720;
+    info.camera = Camera::from_fov(1280, 720, 60);
     stage.open(info);
     const eval::LandmarkSynthesis synth(testing::body_model(), actor_, stage.camera());
     std::vector<PacketPtr> out;

@@ -8,7 +8,6 @@
 namespace doppel::testing {
 namespace {
 
-using solver::Constraint;
 using solver::SourceFrame;
 
 const RetargetScene& walk() {
@@ -28,9 +27,10 @@ TEST(RetargetWindow, ReachesTheMinimumCeresFinds) {
   std::vector<SourceFrame> window_frames(s.frames.begin() + 21, s.frames.begin() + 26);
   window_frames[2].constraints.push_back(
       {{body::left_wrist, s.target.joints[body::left_wrist], "left_wrist"},
-       solver::ConstraintKind::position_3d, window_frames[2].joints[body::left_wrist] + Eigen::Vector3d(0.1, 0, 0)});
+       ConstraintKind::position_3d,
+       window_frames[2].joints[body::left_wrist] + Eigen::Vector3d(0.1, 0, 0)});
   Constraint image{{body::right_wrist, s.target.joints[body::right_wrist], "right_wrist"},
-                   solver::ConstraintKind::image_2d};
+                   ConstraintKind::image_2d};
   image.pixel = Eigen::Vector2d(700, 300);
   window_frames[4].constraints.push_back(image);
   std::vector<const SourceFrame*> frames;

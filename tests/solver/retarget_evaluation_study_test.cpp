@@ -20,7 +20,7 @@ TEST(RetargetConstraints, AHandOnWhatTheSourceTouchedIsHonouredAndTheRestBarelyC
   RetargetScene s = boxing();
   std::vector<solver::RetargetedFrame> without;
   offline(s, &without);
-  add(s, {{body::left_wrist, 100, 115, solver::ConstraintKind::position_3d, std::nullopt, std::nullopt}});
+  add(s, {{body::left_wrist, 100, 115, ConstraintKind::position_3d, std::nullopt, std::nullopt}});
   std::vector<solver::RetargetedFrame> with;
   const RetargetReport r = offline(s, &with);
   std::printf("%s", r.summary().c_str());

@@ -20,7 +20,7 @@ TEST(RetargetConstraints, AnImageConstraintIsHonouredInPixels) {
     const Eigen::Vector3d c = s.view.camera_from_motion * s.source_joints[k][body::right_wrist];
     const Eigen::Vector2d px(s.view.camera.fx * c.x() / c.z() + s.view.camera.cx + 40,
                              s.view.camera.fy * c.y() / c.z() + s.view.camera.cy);
-    seen.push_back({body::right_wrist, k, k, solver::ConstraintKind::image_2d, std::nullopt, px});
+    seen.push_back({body::right_wrist, k, k, ConstraintKind::image_2d, std::nullopt, px});
   }
   add(s, seen);
   const RetargetReport r = offline(s);

@@ -12,6 +12,7 @@
 #include "../body/model.h"
 #include "body/bvh_retarget.h"
 #include "body/shape_spec.h"
+#include "core/frames.h"
 #include "solver/contacts.h"
 #include "solver/foot_pins.h"
 #include "solver/retarget_input.h"
@@ -31,7 +32,7 @@ struct RetargetScene {
   std::vector<solver::JointPositions> source_joints;  // as the source had them
   solver::RetargetView view;
   std::vector<solver::SourceFrame> frames;   // with the automatic foot pins
-  std::array<solver::Effector, solver::kFootPoints> feet;  // the target's foot effectors
+  std::array<Effector, solver::kFootPoints> feet;  // the target's foot effectors
 };
 
 // `take` in assets/mocap at about 30 fps (every n-th frame from the first after the T-pose), at
@@ -56,7 +57,7 @@ inline RetargetScene retarget_scene(const std::string& take, const std::string& 
   for (const auto& f : s.motion.frames) centre += f.pose.tail<3>() / double(s.motion.frames.size());
   const Eigen::Vector3d eye(centre.x(), 1.0, centre.z() + 5.0);
   s.view.camera = Camera::from_fov(1280, 720, 60);
-  s.view.camera_from_motion.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  s.view.camera_from_motion.linear() = camera_from_motion();
   s.view.camera_from_motion.translation() = -(s.view.camera_from_motion.linear() * eye);
 
   solver::SourceFrameOptions options;

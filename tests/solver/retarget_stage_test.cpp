@@ -39,22 +39,14 @@ TEST(RetargetStage, HoldsItsLookaheadAndRetargetsEveryFrameOntoTheTarget) {
   solver::RetargetStageOptions options;
   options.target_shape = s.target.beta;
   options.retarget.lookahead = 10;
-  std::vector<int> observed_valid;
-  std::optional<eval::RetargetScorer> scorer;
-  options.observer = [&](const solver::SourceFrame& source, const solver::RetargetedFrame& result,
-                         const Eigen::Vector3d& up) {
-    observed_valid.push_back(source.valid);
-    EXPECT_EQ(result.constraints, static_cast<int>(source.constraints.size()));
-    EXPECT_LT((up - Eigen::Vector3d::UnitY()).norm(), 1e-12);
-    scorer->add(source, result, up);
-  };
   solver::RetargetStage stage(model, options);
-  scorer.emplace(stage.target().joints, stage.view(), 10);
   VideoInfo info;
   info.width = 1280;
   info.height = 720;
   info.fps = Rational{30, 1};
+  info.camera = Camera::from_fov(1280, 720, 60);
   stage.open(info);
+  eval::RetargetScorer scorer(stage.target().joints, stage.view(), 10);
 
   std::vector<PacketPtr> out;
   const Emit emit = [&](PacketPtr p) { out.push_back(std::move(p)); };
@@ -74,6 +66,11 @@ TEST(RetargetStage, HoldsItsLookaheadAndRetargetsEveryFrameOntoTheTarget) {
     ASSERT_TRUE(out[k]->target);
     const TargetBody& t = *out[k]->target;
     EXPECT_EQ(t.shape, s.target.beta);
+    // Each packet carries the source frame it was made from, for the figures below.
+    EXPECT_EQ(t.source.valid, k < 40 || k > 44) << k;
+    EXPECT_EQ(t.constraints, static_cast<int>(t.source.constraints.size())) << k;
+    EXPECT_LT((t.source.up - Eigen::Vector3d::UnitY()).norm(), 1e-12) << k;
+    scorer.add(t);
     if (k >= 40 && k <= 44) {
       EXPECT_EQ(t.pose.size(), 0) << "frame " << k << " had no source pose";
       continue;
@@ -91,11 +88,9 @@ TEST(RetargetStage, HoldsItsLookaheadAndRetargetsEveryFrameOntoTheTarget) {
   }
   EXPECT_GT(planted, 60);
 
-  // The observer saw every frame once, in order, with the source frame it came from; the figures
-  // it gathers say what the checks above say: the feet kept, where direct transfer misses them.
-  ASSERT_EQ(observed_valid.size(), n);
-  for (size_t k = 0; k < n; ++k) EXPECT_EQ(observed_valid[k], k < 40 || k > 44) << k;
-  const eval::RetargetReport report = scorer->report();
+  // The figures scored from the packets say what the checks above say: the feet kept, where direct
+  // transfer misses them.
+  const eval::RetargetReport report = scorer.report();
   EXPECT_EQ(report.frames, static_cast<int>(n));
   EXPECT_EQ(report.gaps, 5);
   ASSERT_FALSE(report.constraints.empty());
@@ -114,6 +109,7 @@ TEST(RetargetStage, ALookaheadBeyondTheWindowIsAUsageError) {
   info.width = 640;
   info.height = 480;
   info.fps = Rational{30, 1};
+  info.camera = Camera::from_fov(640, 480, 60);
   EXPECT_THROW(stage.open(info), UsageError);
 }
 

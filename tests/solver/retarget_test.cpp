@@ -11,7 +11,6 @@
 namespace doppel::testing {
 namespace {
 
-using solver::Constraint;
 using solver::SourceFrame;
 
 TEST(BlockTridiagonal, SolvesLikeADenseCholesky) {
@@ -153,18 +152,18 @@ TEST(Retargeter, RejectsALookaheadLongerThanTheWindow) {
 TEST(UserConstraints, ResolveSourcePositionsPerFrame) {
   const RetargetScene& s = walk();
   const std::vector<solver::UserConstraint> given = {
-      {body::left_wrist, 10, 12, solver::ConstraintKind::position_3d, std::nullopt, std::nullopt},
-      {body::right_hand, 11, 11, solver::ConstraintKind::image_2d, std::nullopt, std::nullopt},
-      {body::head, 12, 20, solver::ConstraintKind::position_3d, Eigen::Vector3d(1, 2, 3), std::nullopt}};
+      {body::left_wrist, 10, 12, ConstraintKind::position_3d, std::nullopt, std::nullopt},
+      {body::right_hand, 11, 11, ConstraintKind::image_2d, std::nullopt, std::nullopt},
+      {body::head, 12, 20, ConstraintKind::position_3d, Eigen::Vector3d(1, 2, 3), std::nullopt}};
   EXPECT_TRUE(solver::user_constraints_at(given, 9, s.target.joints, s.source_joints[9], s.view).empty());
   const auto at11 = solver::user_constraints_at(given, 11, s.target.joints, s.source_joints[11], s.view);
   ASSERT_EQ(at11.size(), 2u);
   EXPECT_EQ(at11[0].position, s.source_joints[11][body::left_wrist]);
-  EXPECT_EQ(at11[0].group, solver::file_3d);
+  EXPECT_EQ(at11[0].group, file_3d);
   EXPECT_EQ(at11[0].effector.rest, s.target.joints[body::left_wrist]);
   const Eigen::Vector3d c = s.view.camera_from_motion * s.source_joints[11][body::right_hand];
   EXPECT_NEAR(at11[1].pixel.x(), s.view.camera.fx * c.x() / c.z() + s.view.camera.cx, 1e-9);
-  EXPECT_EQ(at11[1].group, solver::file_2d);
+  EXPECT_EQ(at11[1].group, file_2d);
   const auto at12 = solver::user_constraints_at(given, 12, s.target.joints, s.source_joints[12], s.view);
   ASSERT_EQ(at12.size(), 2u);
   EXPECT_EQ(at12[1].position, Eigen::Vector3d(1, 2, 3));

@@ -167,6 +167,81 @@ TEST(Pipeline, LiveRunHandsABacklogsMemoryBackOnceItHasDrained) {
   EXPECT_LT(last_mb, backlog_mb - kFrameMb * static_cast<double>(kCapacity)) << backlog_mb;
 }
 
+// A stage with a given contract that records the camera it was opened with.
+class ContractStage : public MapStage {
+ public:
+  ContractStage(std::string name, StageContract contract)
+      : name_(std::move(name)), contract_(std::move(contract)) {}
+  std::string name() const override { return name_; }
+  StageContract contract() const override { return contract_; }
+  VideoInfo open(const VideoInfo& in) override {
+    camera = in.camera;
+    return in;
+  }
+  void process(FramePacket&) override {}
+  std::optional<Camera> camera;
+
+ private:
+  std::string name_;
+  StageContract contract_;
+};
+
+std::vector<std::unique_ptr<Stage>> chain(
+    std::vector<std::pair<std::string, StageContract>> contracts) {
+  std::vector<std::unique_ptr<Stage>> stages;
+  for (auto& [name, contract] : contracts)
+    stages.push_back(std::make_unique<ContractStage>(name, contract));
+  return stages;
+}
+
+TEST(Pipeline, AChainInTheWrongOrderFailsWhenBuiltNamingTheStageAndWhatItLacks) {
+  const StageContract fit{{PacketField::pose}, {PacketField::fit}, false};
+  const StageContract retarget{{PacketField::fit}, {PacketField::target}, false};
+  const StageContract detect{{}, {PacketField::pose}, false};
+  int reads = 0;
+  auto source = std::make_unique<NumberedSource>(10);
+  source->before_read = [&](int64_t) { ++reads; };
+  try {
+    Pipeline p(std::move(source), chain({{"detect", detect}, {"retarget", retarget}, {"fit", fit}}),
+               std::make_unique<CollectSink>(), {});
+    FAIL() << "built";
+  } catch (const std::logic_error& e) {
+    EXPECT_THAT(e.what(),
+                HasSubstr("the retarget stage reads the fitted source body (Fit's), which no stage "
+                          "before it writes"));
+  }
+  EXPECT_EQ(reads, 0);
+  // In order, it runs.
+  Pipeline p(std::make_unique<NumberedSource>(10),
+             chain({{"detect", detect}, {"fit", fit}, {"retarget", retarget}}),
+             std::make_unique<CollectSink>(), {});
+  EXPECT_FALSE(p.run().error);
+  EXPECT_EQ(p.stats().frames_out(), 10);
+}
+
+TEST(Pipeline, HandsTheRunsCameraToEveryStageAndRefusesAStageThatNeedsOneWithoutIt) {
+  const StageContract needs{{}, {}, true};
+  EXPECT_THAT(
+      [&] {
+        Pipeline p(std::make_unique<NumberedSource>(3), chain({{"fit", needs}}),
+                   std::make_unique<CollectSink>(), {});
+      },
+      ::testing::ThrowsMessage<std::logic_error>(
+          HasSubstr("the fit stage needs the source camera")));
+  PipelineOptions o;
+  o.camera = Camera::from_fov(32, 24, 50);
+  auto stages = chain({{"a", {}}, {"b", needs}});
+  std::vector<ContractStage*> seen;
+  for (auto& s : stages) seen.push_back(static_cast<ContractStage*>(s.get()));
+  Pipeline p(std::make_unique<NumberedSource>(3), std::move(stages),
+             std::make_unique<CollectSink>(), o);
+  ASSERT_FALSE(p.run().error);
+  for (ContractStage* s : seen) {
+    ASSERT_TRUE(s->camera) << s->name();
+    EXPECT_DOUBLE_EQ(s->camera->fx, o.camera->fx);
+  }
+}
+
 TEST(Pipeline, SourceErrorKeepsTheFramesBeforeIt) {
   auto source = std::make_unique<NumberedSource>(50);
   source->fail_at = 7;

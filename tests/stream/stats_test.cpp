@@ -85,6 +85,32 @@ TEST(RunStats, LatencyStagesAndHopsFromTimings) {
   EXPECT_THAT(stats.summary(), ::testing::HasSubstr("2 in, 1 out, 1 dropped (1 queue_full)"));
 }
 
+TEST(RunStats, CountsFramesByStatusWithNoPersonApartFromTheFailures) {
+  RunStats stats({"source", "sink"});
+  const std::vector<PacketStatus> statuses{PacketStatus::ok,         PacketStatus::no_person,
+                                           PacketStatus::no_person,  PacketStatus::pose_failed,
+                                           PacketStatus::fit_failed, PacketStatus::fit_failed,
+                                           PacketStatus::fit_failed, PacketStatus::render_failed};
+  for (PacketStatus status : statuses) {
+    FramePacket p;
+    p.status = status;
+    stats.record(p, 1);
+  }
+  EXPECT_EQ(stats.frames_failed(), 5);
+  EXPECT_EQ(stats.frames_with(PacketStatus::no_person), 2);
+  EXPECT_EQ(stats.frames_with(PacketStatus::fit_failed), 3);
+  const auto j = stats.to_json();
+  EXPECT_EQ(j["frames_failed"], 5);
+  EXPECT_EQ(j["frames_by_status"],
+            nlohmann::json(
+                {{"no_person", 2}, {"pose_failed", 1}, {"fit_failed", 3}, {"render_failed", 1}}));
+  EXPECT_THAT(
+      stats.summary(),
+      ::testing::HasSubstr(
+          "8 out, 0 dropped, 2 with no person in view, 5 failed (1 pose_failed, 3 fit_failed, "
+          "1 render_failed)"));
+}
+
 TEST(RunStats, SteadyFpsLeavesOutTheStartAndTheFlush) {
   constexpr int64_t kMs = 1'000'000;
   auto record = [](RunStats& stats, int64_t capture, int64_t written) {
