@@ -3,6 +3,7 @@
 #include <pthread.h>
 
 #include <algorithm>
+#include <cmath>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -94,7 +95,11 @@ void Pipeline::run_source() {
   const bool drop = options_.drop_when_full || options_.pace;
   const double period_ns = info.fps.valid() ? 1e9 / info.fps.value() : 0.0;
   int64_t index = 0;
+  // A live run hands the allocator's free pages back (stream/resources.h) once a backlog has
+  // drained, and every 10 s of stream besides: what the stages free after the queues drained (a
+  // lookahead's frames) would otherwise stay resident.
   bool backlog = false;  // frames were dropped since memory was last handed back
+  const int64_t trim_every = period_ns > 0 ? std::max<int64_t>(1, std::llround(10e9 / period_ns)) : 300;
   impl_->cpu_first_read = process_cpu_ns();
   try {
     while (!stop_reading_.load() && (options_.max_frames < 0 || index < options_.max_frames)) {
@@ -129,8 +134,7 @@ void Pipeline::run_source() {
           ++impl_->drops["queue_full"];
           ++dropped_;
           backlog = true;
-        } else if (backlog && impl_->drained()) {
-          // The backlog's frames are freed: give their pages back, or they stay resident.
+        } else if ((backlog && impl_->drained()) || index % trim_every == 0) {
           release_free_memory();
           backlog = false;
         }
