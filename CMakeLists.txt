@@ -23,6 +23,9 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(tomlplusplus REQUIRED)
+# tinygltf: Debian builds it as a shared library with a CMake package (its README.Debian), so no
+# source here compiles the header's implementation.
+find_package(TinyGLTF REQUIRED)
 find_package(Threads REQUIRED)
 # FFmpeg's own libraries, for the H.264 file sink (OpenCV's writer cannot set libx264's preset).
 find_package(PkgConfig REQUIRED)

@@ -8,58 +8,34 @@
 #include <map>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
+#include <tiny_gltf.h>
 
 #include "core/error.h"
 
 namespace doppel::body {
 namespace {
 
-using nlohmann::json;
-
-std::string base64(const std::vector<unsigned char>& data) {
-  static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((data.size() + 2) / 3 * 4);
-  for (size_t i = 0; i < data.size(); i += 3) {
-    const unsigned n = (data[i] << 16) | ((i + 1 < data.size() ? data[i + 1] : 0) << 8) |
-                       (i + 2 < data.size() ? data[i + 2] : 0);
-    out += digits[(n >> 18) & 63];
-    out += digits[(n >> 12) & 63];
-    out += i + 1 < data.size() ? digits[(n >> 6) & 63] : '=';
-    out += i + 2 < data.size() ? digits[n & 63] : '=';
-  }
-  return out;
+// Appends typed data to the model's one buffer, 4-byte aligned, as its own view and accessor.
+template <class T>
+int add_accessor(tinygltf::Model& gltf, const std::vector<T>& values, int component, int type,
+                 int target) {
+  std::vector<unsigned char>& bytes = gltf.buffers[0].data;
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = (bytes.size() + 3) / 4 * 4;
+  view.byteLength = values.size() * sizeof(T);
+  view.target = target;
+  bytes.resize(view.byteOffset + view.byteLength);
+  std::memcpy(bytes.data() + view.byteOffset, values.data(), view.byteLength);
+  gltf.bufferViews.push_back(view);
+  tinygltf::Accessor accessor;
+  accessor.bufferView = static_cast<int>(gltf.bufferViews.size()) - 1;
+  accessor.componentType = component;
+  accessor.type = type;
+  accessor.count = values.size() / static_cast<size_t>(tinygltf::GetNumComponentsInType(type));
+  gltf.accessors.push_back(accessor);
+  return static_cast<int>(gltf.accessors.size()) - 1;
 }
-
-// Appends typed data to one buffer as its own view and accessor.
-class GltfBuffer {
- public:
-  explicit GltfBuffer(json& doc) : doc_(doc) {}
-  template <class T>
-  int add(const std::vector<T>& values, int component, const char* type, int count, int target, json extra = {}) {
-    while (bytes_.size() % 4) bytes_.push_back(0);
-    const size_t offset = bytes_.size(), size = values.size() * sizeof(T);
-    bytes_.resize(offset + size);
-    std::memcpy(bytes_.data() + offset, values.data(), size);
-    json view = {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", size}};
-    if (target) view["target"] = target;
-    doc_["bufferViews"].push_back(view);
-    json accessor = {{"bufferView", doc_["bufferViews"].size() - 1}, {"componentType", component},
-                     {"count", count}, {"type", type}};
-    if (extra.is_object()) accessor.update(extra);
-    doc_["accessors"].push_back(accessor);
-    return static_cast<int>(doc_["accessors"].size()) - 1;
-  }
-  void finish() {
-    doc_["buffers"] = json::array({{{"byteLength", bytes_.size()},
-                                    {"uri", "data:application/octet-stream;base64," + base64(bytes_)}}});
-  }
-
- private:
-  json& doc_;
-  std::vector<unsigned char> bytes_;
-};
 
 // A relative file name as a glTF uri (RFC 3986: reserved and non-ASCII bytes percent-encoded).
 std::string file_uri(const std::filesystem::path& file) {
@@ -143,43 +119,63 @@ void write_gltf(const std::filesystem::path& path, const BodyModel& model, const
         weights.push_back(static_cast<float>(weight / total));
       }
     }
-  json doc = {{"asset", {{"version", "2.0"}, {"generator", "doppel body"}}}, {"bufferViews", json::array()},
-              {"accessors", json::array()}};
-  GltfBuffer buffer(doc);
-  const int count = static_cast<int>(corner.size());
-  const int pos = buffer.add(positions, 5126, "VEC3", count, 34962,
-                             {{"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}});
-  const int uv = buffer.add(uvs, 5126, "VEC2", count, 34962);
-  const int jn = buffer.add(joints, 5123, "VEC4", count, 34962);
-  const int wt = buffer.add(weights, 5126, "VEC4", count, 34962);
-  const int idx = buffer.add(indices, 5125, "SCALAR", static_cast<int>(indices.size()), 34963);
+  tinygltf::Model gltf;
+  gltf.asset.version = "2.0";
+  gltf.asset.generator = "doppel body";
+  gltf.buffers.resize(1);
+  constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT, kVertexData = TINYGLTF_TARGET_ARRAY_BUFFER;
+  const int pos = add_accessor(gltf, positions, kFloat, TINYGLTF_TYPE_VEC3, kVertexData);
+  gltf.accessors[pos].minValues = {lo.x(), lo.y(), lo.z()};
+  gltf.accessors[pos].maxValues = {hi.x(), hi.y(), hi.z()};
+  const int uv = add_accessor(gltf, uvs, kFloat, TINYGLTF_TYPE_VEC2, kVertexData);
+  const int jn = add_accessor(gltf, joints, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                              TINYGLTF_TYPE_VEC4, kVertexData);
+  const int wt = add_accessor(gltf, weights, kFloat, TINYGLTF_TYPE_VEC4, kVertexData);
+  const int idx = add_accessor(gltf, indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
+                               TINYGLTF_TYPE_SCALAR, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
   std::vector<float> inverse_bind;
   for (int i = 0; i < kInfluenceCount; ++i) {
     // Rest joints carry no rotation: the inverse bind matrix undoes the joint's translation.
     const Eigen::Vector3f t = body.joints[influence_joint(i)].cast<float>();
     inverse_bind.insert(inverse_bind.end(), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -t.x(), -t.y(), -t.z(), 1});
   }
-  const int ibm = buffer.add(inverse_bind, 5126, "MAT4", kInfluenceCount, 0);
-  buffer.finish();
+  const int ibm = add_accessor(gltf, inverse_bind, kFloat, TINYGLTF_TYPE_MAT4, 0);
 
-  doc["meshes"] = json::array({{{"name", "body"},
-                                {"primitives", json::array({{{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv},
-                                                                              {"JOINTS_0", jn}, {"WEIGHTS_0", wt}}},
-                                                             {"indices", idx}}})}}});
+  tinygltf::Primitive primitive;
+  primitive.attributes = {
+      {"POSITION", pos}, {"TEXCOORD_0", uv}, {"JOINTS_0", jn}, {"WEIGHTS_0", wt}};
+  primitive.indices = idx;
+  primitive.mode = TINYGLTF_MODE_TRIANGLES;
   if (!texture_png.empty()) {
-    // Clamped, not repeated: the UV islands end at the texture's border. Dielectric and rough,
-    // as skin and clothes look under a photo's light, which the texture already holds.
-    doc["images"] = json::array({{{"uri", file_uri(texture_png)}}});
-    doc["samplers"] = json::array({{{"magFilter", 9729}, {"minFilter", 9729}, {"wrapS", 33071}, {"wrapT", 33071}}});
-    doc["textures"] = json::array({{{"sampler", 0}, {"source", 0}}});
-    doc["materials"] = json::array({{{"name", "body"},
-                                     {"pbrMetallicRoughness",
-                                      {{"baseColorTexture", {{"index", 0}}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}});
-    doc["meshes"][0]["primitives"][0]["material"] = 0;
+    tinygltf::Image image;
+    image.uri = file_uri(texture_png);
+    gltf.images.push_back(image);
+    // Clamped, not repeated: the UV islands end at the texture's border.
+    tinygltf::Sampler sampler;
+    sampler.magFilter = sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+    sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+    gltf.samplers.push_back(sampler);
+    tinygltf::Texture texture;
+    texture.sampler = 0;
+    texture.source = 0;
+    gltf.textures.push_back(texture);
+    // Dielectric and rough, as skin and clothes look under a photo's light, which the texture
+    // already holds.
+    tinygltf::Material material;
+    material.name = "body";
+    material.pbrMetallicRoughness.baseColorTexture.index = 0;
+    material.pbrMetallicRoughness.metallicFactor = 0;
+    material.pbrMetallicRoughness.roughnessFactor = 1;
+    gltf.materials.push_back(material);
+    primitive.material = 0;
   }
+  tinygltf::Mesh body_mesh;
+  body_mesh.name = "body";
+  body_mesh.primitives = {primitive};
+  gltf.meshes = {body_mesh};
+
   // Nodes follow the influences: the joints in kJointNames order, then the twist bones, each a
   // sibling of its joint; the last node holds the skinned mesh.
-  json nodes = json::array();
   for (int i = 0; i < kInfluenceCount; ++i) {
     const int j = influence_joint(i), p = kJointParents[j];
     Eigen::Vector3d t = p < 0 ? body.joints[j] : Eigen::Vector3d(body.joints[j] - body.joints[p]);
@@ -189,25 +185,36 @@ void write_gltf(const std::filesystem::path& path, const BodyModel& model, const
         i >= kJointCount ? Eigen::Quaterniond(twist_bone_rotation(body.joints, pose.data(), i - kJointCount))
         : w.norm() > 0   ? Eigen::Quaterniond(Eigen::AngleAxisd(w.norm(), w.normalized()))
                          : Eigen::Quaterniond::Identity();
-    json node = {{"name", influence_name(i)}, {"translation", {t.x(), t.y(), t.z()}},
-                 {"rotation", {q.x(), q.y(), q.z(), q.w()}}};
-    json children = json::array();
+    tinygltf::Node node;
+    node.name = influence_name(i);
+    node.translation = {t.x(), t.y(), t.z()};
+    node.rotation = {q.x(), q.y(), q.z(), q.w()};
     for (int c = 0; c < kInfluenceCount; ++c)
-      if (i < kJointCount && kJointParents[influence_joint(c)] == i) children.push_back(c);
-    if (!children.empty()) node["children"] = children;
-    nodes.push_back(node);
+      if (i < kJointCount && kJointParents[influence_joint(c)] == i) node.children.push_back(c);
+    gltf.nodes.push_back(node);
   }
-  nodes.push_back({{"name", "body"}, {"mesh", 0}, {"skin", 0}});
-  doc["nodes"] = nodes;
-  json joint_nodes = json::array();
-  for (int i = 0; i < kInfluenceCount; ++i) joint_nodes.push_back(i);
-  doc["skins"] = json::array({{{"inverseBindMatrices", ibm}, {"skeleton", 0}, {"joints", joint_nodes}}});
-  doc["scenes"] = json::array({{{"nodes", {0, kInfluenceCount}}}});
-  doc["scene"] = 0;
+  tinygltf::Node skinned;
+  skinned.name = "body";
+  skinned.mesh = 0;
+  skinned.skin = 0;
+  gltf.nodes.push_back(skinned);
+  tinygltf::Skin armature;
+  armature.inverseBindMatrices = ibm;
+  armature.skeleton = 0;
+  for (int i = 0; i < kInfluenceCount; ++i) armature.joints.push_back(i);
+  gltf.skins = {armature};
+  tinygltf::Scene scene;
+  scene.nodes = {0, kInfluenceCount};
+  gltf.scenes = {scene};
+  gltf.defaultScene = 0;
+
+  // The texture is the caller's file: the writer keeps its uri and writes no image of its own.
+  tinygltf::TinyGLTF writer;
+  writer.SetImageWriter(nullptr, nullptr);
   std::ofstream out(path);
   if (!out) throw OutputError(path.string() + ": cannot write");
-  out << doc.dump();
-  if (!out) throw OutputError(path.string() + ": write failed");
+  if (!writer.WriteGltfSceneToStream(&gltf, out, false, false) || !out)
+    throw OutputError(path.string() + ": write failed");
 }
 
 }  // namespace doppel::body
