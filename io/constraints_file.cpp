@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "io/input_checks.h"
+#include "io/json_fields.h"
 #include "io/json_text.h"
 
 namespace doppel::io {
@@ -20,100 +21,88 @@ namespace {
 
 using nlohmann::json;
 
-// Text from the file, quoted and escaped as JSON, so that a message stays on one line.
-std::string escaped(const std::string& s) {
-  return json(s).dump(-1, ' ', false, json::error_handler_t::replace);
-}
-
-[[noreturn]] void fail(const std::string& file, const ConstraintEntry& e, const std::string& what) {
-  throw InputError(file + ": " + e.label() + ": " + what);
-}
-
-void check_keys(const json& j, const std::string& file, const ConstraintEntry& e) {
-  static const char* known[] = {"name", "joint", "frames", "time", "kind", "position"};
-  for (const auto& [key, value] : j.items())
-    if (std::find(std::begin(known), std::end(known), key) == std::end(known))
-      fail(file, e, "unknown key " + escaped(key) + " (known: name, joint, frames, time, kind, position)");
-}
-
-void parse_joint(const json& j, const std::string& file, const ConstraintContext& context, ConstraintEntry& e) {
-  if (!j.contains("joint")) fail(file, e, "missing \"joint\"");
-  if (!j["joint"].is_string()) fail(file, e, "\"joint\" must be a string");
-  e.joint = j["joint"].get<std::string>();
+void parse_joint(const JsonField& entry, const ConstraintContext& context, ConstraintEntry& e) {
+  e.joint = entry["joint"].string();
   if (std::find(context.joints.begin(), context.joints.end(), e.joint) == context.joints.end())
-    fail(file, e, fmt::format("unknown joint {} (joints: {})", escaped(e.joint), fmt::join(context.joints, ", ")));
+    entry.fail(fmt::format("unknown joint {} (joints: {})", json_quoted(e.joint),
+                           fmt::join(context.joints, ", ")));
 }
 
-// `key` must be two numbers, not negative; returns them as given.
-std::pair<json, json> range(const json& j, const char* key, const char* names, const std::string& file,
-                            const ConstraintEntry& e) {
-  const json& r = j[key];
+// Two numbers, not negative; returns them as given.
+std::pair<json, json> range(const JsonField& field, const char* names) {
+  const json& r = field.json();
   if (!r.is_array() || r.size() != 2 || !r[0].is_number() || !r[1].is_number())
-    fail(file, e, fmt::format("\"{}\" must be two numbers {}", key, names));
-  if (r[0].get<double>() < 0 || r[1].get<double>() < 0) fail(file, e, fmt::format("\"{}\" must not be negative", key));
+    field.fail(fmt::format("must be two numbers {}", names));
+  if (r[0].get<double>() < 0 || r[1].get<double>() < 0) field.fail("must not be negative");
   return {r[0], r[1]};
 }
 
-void parse_range(const json& j, const std::string& file, const ConstraintContext& context, ConstraintEntry& e) {
-  const bool frames = j.contains("frames"), time = j.contains("time");
-  if (frames == time) fail(file, e, frames ? "give \"frames\" or \"time\", not both" : "missing \"frames\" or \"time\"");
+void parse_range(const JsonField& entry, const ConstraintContext& context, ConstraintEntry& e) {
+  const bool frames = entry.has("frames"), time = entry.has("time");
+  if (frames == time)
+    entry.fail(frames ? "give \"frames\" or \"time\", not both" : "missing \"frames\" or \"time\"");
   if (frames) {
-    const auto [first, last] = range(j, "frames", "[first, last]", file, e);
-    if (!first.is_number_integer() || !last.is_number_integer()) fail(file, e, "\"frames\" must be whole numbers");
+    const JsonField field = entry["frames"];
+    const auto [first, last] = range(field, "[first, last]");
+    if (!first.is_number_integer() || !last.is_number_integer())
+      field.fail("must be whole numbers");
     // Both are unsigned here (not negative); no motion reaches beyond int64 anyway.
     const uint64_t max = std::numeric_limits<int64_t>::max();
-    if (first.get<uint64_t>() > max || last.get<uint64_t>() > max) fail(file, e, "\"frames\" are too large");
+    if (first.get<uint64_t>() > max || last.get<uint64_t>() > max) field.fail("are too large");
     e.first_frame = first.get<int64_t>();
     e.last_frame = last.get<int64_t>();
     if (e.first_frame > e.last_frame)
-      fail(file, e, fmt::format("\"frames\" [{}, {}] end before they start", e.first_frame, e.last_frame));
+      field.fail(fmt::format("[{}, {}] end before they start", e.first_frame, e.last_frame));
   } else {
-    const auto [start_json, end_json] = range(j, "time", "[start, end] in seconds", file, e);
+    const JsonField field = entry["time"];
+    const auto [start_json, end_json] = range(field, "[start, end] in seconds");
     const double start = start_json.get<double>(), end = end_json.get<double>();
-    if (start > end) fail(file, e, fmt::format("\"time\" [{}, {}] ends before it starts", start, end));
-    if (!(context.fps > 0)) fail(file, e, "\"time\" needs the frame rate, which is unknown here: give \"frames\"");
+    if (start > end) field.fail(fmt::format("[{}, {}] ends before it starts", start, end));
+    if (!(context.fps > 0))
+      field.fail("needs the frame rate, which is unknown here: give \"frames\"");
     // The tolerance keeps a time that lands on a frame from slipping past it by rounding.
     const double first = std::ceil(start * context.fps - 1e-9), last = std::floor(end * context.fps + 1e-9);
-    if (first > last) fail(file, e, fmt::format("\"time\" [{}, {}] s covers no frame at {} fps", start, end, context.fps));
-    if (!(last < 0x1p63)) fail(file, e, "\"time\" is too large");
+    if (first > last)
+      field.fail(fmt::format("[{}, {}] s covers no frame at {} fps", start, end, context.fps));
+    if (!(last < 0x1p63)) field.fail("is too large");
     e.first_frame = static_cast<int64_t>(first);
     e.last_frame = static_cast<int64_t>(last);
   }
   if (context.frame_count >= 0 && e.last_frame >= context.frame_count)
-    fail(file, e, fmt::format("frames {} to {} go beyond the motion, which has {} frames", e.first_frame,
-                              e.last_frame, context.frame_count));
+    entry.fail(fmt::format("frames {} to {} go beyond the motion, which has {} frames",
+                           e.first_frame, e.last_frame, context.frame_count));
 }
 
-void parse_position(const json& j, const std::string& file, ConstraintEntry& e) {
-  if (!j.contains("kind")) fail(file, e, "missing \"kind\" (\"3d\" or \"2d\")");
-  const json& kind = j["kind"];
-  if (kind != "3d" && kind != "2d") fail(file, e, "\"kind\" must be \"3d\" or \"2d\"");
-  e.kind = kind == "3d" ? ConstraintKind::position_3d : ConstraintKind::image_2d;
-  if (!j.contains("position")) fail(file, e, "missing \"position\"");
-  const json& p = j["position"];
+void parse_position(const JsonField& entry, ConstraintEntry& e) {
+  if (!entry.has("kind")) entry.fail("missing \"kind\" (\"3d\" or \"2d\")");
+  const JsonField kind = entry["kind"];
+  if (kind.json() != "3d" && kind.json() != "2d") kind.fail("must be \"3d\" or \"2d\"");
+  e.kind = kind.json() == "3d" ? ConstraintKind::position_3d : ConstraintKind::image_2d;
+  const JsonField position = entry["position"];
+  const json& p = position.json();
   if (p == "source") return;
   const size_t n = e.kind == ConstraintKind::position_3d ? 3 : 2;
   bool ok = p.is_array() && p.size() == n;
   for (size_t k = 0; ok && k < n; ++k) ok = p[k].is_number();
   if (!ok)
-    fail(file, e, n == 3 ? "\"position\" of a 3d constraint must be [x, y, z] in metres or \"source\""
-                         : "\"position\" of a 2d constraint must be [x, y] in pixels or \"source\"");
+    position.fail(n == 3 ? "of a 3d constraint must be [x, y, z] in metres or \"source\""
+                         : "of a 2d constraint must be [x, y] in pixels or \"source\"");
   if (n == 3) e.position = Eigen::Vector3d(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
   else e.pixel = Eigen::Vector2d(p[0].get<double>(), p[1].get<double>());
 }
 
+// Messages name the entry by its label, which holds its name once that is read.
 ConstraintEntry parse_entry(const json& j, int index, const std::string& file, const ConstraintContext& context) {
   ConstraintEntry e;
   e.index = index;
-  if (!j.is_object()) fail(file, e, "not an object");
-  if (j.contains("name")) {
-    if (!j["name"].is_string()) fail(file, e, "\"name\" must be a string");
-    e.name = j["name"].get<std::string>();
-  }
-  check_keys(j, file, e);
-  parse_joint(j, file, context, e);
-  parse_range(j, file, context, e);
-  parse_position(j, file, e);
+  const JsonField unnamed(j, file + ": " + e.label());
+  if (!j.is_object()) unnamed.fail("not an object");
+  if (const auto name = unnamed.find("name")) e.name = name->string();
+  const JsonField entry(j, file + ": " + e.label());
+  entry.only_keys({"name", "joint", "frames", "time", "kind", "position"});
+  parse_joint(entry, context, e);
+  parse_range(entry, context, e);
+  parse_position(entry, e);
   return e;
 }
 
@@ -146,21 +135,20 @@ void check_overlaps(const std::vector<ConstraintEntry>& entries, const std::stri
 
 std::string ConstraintEntry::label() const {
   const std::string n = "constraint " + std::to_string(index);
-  return name.empty() ? n : n + " (" + escaped(name) + ")";
+  return name.empty() ? n : n + " (" + json_quoted(name) + ")";
 }
 
 std::vector<ConstraintEntry> parse_constraints(std::string_view text, const std::string& source_name,
                                                const ConstraintContext& context) {
   const json doc = parse_json(text, source_name);
   if (!doc.is_object()) throw InputError(source_name + ": expected an object {\"constraints\": [...]}");
-  for (const auto& [key, value] : doc.items())
-    if (key != "constraints")
-      throw InputError(source_name + ": unknown key " + escaped(key) + " at the top level (only \"constraints\")");
-  if (!doc.contains("constraints")) throw InputError(source_name + ": missing the \"constraints\" list");
-  if (!doc["constraints"].is_array()) throw InputError(source_name + ": \"constraints\" must be a list");
+  const JsonField root(doc, source_name);
+  root.only_keys({"constraints"});
+  if (!root.has("constraints")) root.fail("missing the \"constraints\" list");
+  const JsonField list = root["constraints"];
   std::vector<ConstraintEntry> entries;
-  for (const json& j : doc["constraints"])
-    entries.push_back(parse_entry(j, static_cast<int>(entries.size()), source_name, context));
+  for (size_t i = 0, n = list.list(); i < n; ++i)
+    entries.push_back(parse_entry(list[i].json(), static_cast<int>(i), source_name, context));
   check_overlaps(entries, source_name);
   return entries;
 }

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "io/input_checks.h"
+#include "io/json_fields.h"
 #include "io/json_text.h"
 
 namespace doppel::io {
@@ -16,93 +17,46 @@ namespace {
 
 using nlohmann::json;
 
-// One line's object; every error names the source and the line.
-class Line {
- public:
-  Line(const json& j, std::string where) : j_(j), where_(std::move(where)) {}
-
-  [[noreturn]] void fail(const std::string& what) const { throw InputError(where_ + ": " + what); }
-
-  const json& field(const char* key) const {
-    if (!j_.contains(key)) fail(fmt::format("missing \"{}\"", key));
-    return j_[key];
-  }
-  bool has(const char* key) const { return j_.contains(key); }
-
-  bool boolean(const json& v, const std::string& what) const {
-    if (!v.is_boolean()) fail(what + " must be true or false");
-    return v.get<bool>();
-  }
-  double number(const json& v, const std::string& what) const {
-    if (!v.is_number()) fail(what + " must be a number");
-    return v.get<double>();
-  }
-  std::vector<double> numbers(const json& v, const std::string& what) const {
-    if (!v.is_array()) fail(what + " must be a list of numbers");
-    std::vector<double> out;
-    for (const json& x : v) out.push_back(number(x, what + fmt::format("[{}]", out.size())));
-    return out;
-  }
-  std::vector<double> numbers(const json& v, const std::string& what, size_t n) const {
-    std::vector<double> out = numbers(v, what);
-    if (out.size() != n) fail(fmt::format("{} must have {} numbers, not {}", what, n, out.size()));
-    return out;
-  }
-  // A list of [x, y, z], appended flat to `out`; returns how many.
-  size_t points(const json& v, const std::string& what, std::vector<double>& out) const {
-    if (!v.is_array()) fail(what + " must be a list of [x, y, z]");
-    for (size_t k = 0; k < v.size(); ++k)
-      for (double x : numbers(v[k], fmt::format("{}[{}]", what, k), 3)) out.push_back(x);
-    return v.size();
-  }
-
- private:
-  const json& j_;
-  std::string where_;
-};
+// A list of [x, y, z], appended flat to `out`; returns how many.
+size_t points(const JsonField& list, std::vector<double>& out) {
+  if (!list.json().is_array()) list.fail("must be a list of [x, y, z]");
+  for (size_t k = 0; k < list.json().size(); ++k)
+    for (double x : list[k].numbers(3)) out.push_back(x);
+  return list.json().size();
+}
 
 // Joints of a pose laid out as MotionRecord::pose.
 size_t joint_count(const std::vector<double>& pose) {
   return pose.size() / 3 - 1;
 }
 
-MotionRecord parse_record(const Line& l) {
+MotionRecord parse_record(const JsonField& line) {
   MotionRecord r;
-  const json& frame = l.field("frame");
-  if (!frame.is_number_unsigned() || frame.get<uint64_t>() > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()))
-    l.fail("\"frame\" must be a whole number from 0");
-  r.frame = frame.get<int64_t>();
-  r.time = l.number(l.field("time"), "\"time\"");
-  const json& status = l.field("status");
-  if (status != "fitted" && status != "held" && status != "lost")
-    l.fail("\"status\" must be \"fitted\", \"held\" or \"lost\"");
-  r.status = status.get<std::string>();
-  if (l.has("message") && !l.field("message").is_string()) l.fail("\"message\" must be a string");
-  r.shape = l.numbers(l.field("shape"), "\"shape\"");
-  r.shape_frozen = l.boolean(l.field("shape_frozen"), "\"shape_frozen\"");
-  if (l.has("pose")) {
-    const json& pose = l.field("pose");
-    if (!pose.is_object()) l.fail("\"pose\" must be an object {rotations, translation}");
-    if (!pose.contains("rotations") || !pose.contains("translation"))
-      l.fail("\"pose\" must have \"rotations\" and \"translation\"");
+  r.frame = line["frame"].integer(0, std::numeric_limits<int64_t>::max());
+  r.time = line["time"].number();
+  const JsonField status = line["status"];
+  if (status.json() != "fitted" && status.json() != "held" && status.json() != "lost")
+    status.fail("must be \"fitted\", \"held\" or \"lost\"");
+  r.status = status.string();
+  if (const auto message = line.find("message")) message->string();
+  r.shape = line["shape"].numbers();
+  r.shape_frozen = line["shape_frozen"].boolean();
+  if (const auto pose = line.find("pose")) {
+    if (!pose->json().is_object()) pose->fail("must be an object {rotations, translation}");
     r.pose.emplace();
-    const size_t rotations = l.points(pose["rotations"], "\"pose.rotations\"", *r.pose);
-    for (double x : l.numbers(pose["translation"], "\"pose.translation\"", 3)) r.pose->push_back(x);
+    const size_t rotations = points((*pose)["rotations"], *r.pose);
+    for (double x : (*pose)["translation"].numbers(3)) r.pose->push_back(x);
     std::vector<double> joints;
-    if (const size_t n = l.points(l.field("joints"), "\"joints\"", joints); n != rotations)
-      l.fail(fmt::format("\"joints\" has {} points but \"pose.rotations\" {}", n, rotations));
+    if (const size_t n = points(line["joints"], joints); n != rotations)
+      line["joints"].fail(fmt::format("has {} points but \"pose.rotations\" {}", n, rotations));
     // Fitted source motion has it, retargeted target motion does not.
-    if (l.has("reprojection_px")) l.number(l.field("reprojection_px"), "\"reprojection_px\"");
+    if (const auto reprojection = line.find("reprojection_px")) reprojection->number();
   }
-  const json& contacts = l.field("contacts");
-  if (!contacts.is_object()) l.fail("\"contacts\" must be an object");
+  const JsonField contacts = line["contacts"].object();
   static const char* feet[] = {"left_heel", "left_toe", "right_heel", "right_toe"};
-  for (int k = 0; k < 4; ++k) {
-    if (!contacts.contains(feet[k])) l.fail(fmt::format("\"contacts\" lacks \"{}\"", feet[k]));
-    r.contacts[k] = l.boolean(contacts[feet[k]], fmt::format("\"contacts.{}\"", feet[k]));
-  }
-  if (l.has("floor")) {
-    const std::vector<double> f = l.numbers(l.field("floor"), "\"floor\"", 4);
+  for (int k = 0; k < 4; ++k) r.contacts[k] = contacts[feet[k]].boolean();
+  if (const auto floor = line.find("floor")) {
+    const std::vector<double> f = floor->numbers(4);
     r.floor = Eigen::Vector4d(f[0], f[1], f[2], f[3]);
   }
   return r;
@@ -128,16 +82,18 @@ std::vector<MotionRecord> parse_motion_jsonl(std::istream& in, const std::string
     if (first_blank) throw InputError(fmt::format("{}:{}: blank line before the last frame", source_name, first_blank));
     const json j = parse_json(text, where);
     if (!j.is_object()) throw InputError(where + ": expected an object");
-    const Line line(j, where);
+    const JsonField line(j, where);
     MotionRecord r = parse_record(line);
     if (!records.empty() && r.frame <= records.back().frame)
       line.fail(fmt::format("frame {} after frame {}: frames must increase", r.frame, records.back().frame));
     if (!records.empty() && r.shape.size() != records.back().shape.size())
-      line.fail(fmt::format("\"shape\" has {} values, the lines before {}", r.shape.size(), records.back().shape.size()));
+      line["shape"].fail(fmt::format("has {} values, the lines before {}", r.shape.size(),
+                                     records.back().shape.size()));
     if (r.pose) {
       const size_t n = joint_count(*r.pose);
       if (pose_joints && n != *pose_joints)
-        line.fail(fmt::format("\"pose.rotations\" has {} joints, the lines before {}", n, *pose_joints));
+        line["pose"]["rotations"].fail(
+            fmt::format("has {} joints, the lines before {}", n, *pose_joints));
       pose_joints = n;
     }
     records.push_back(std::move(r));

@@ -7,7 +7,6 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
-#include <initializer_list>
 #include <set>
 
 #include <fmt/format.h>
@@ -15,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
+#include "io/json_fields.h"
 #include "io/json_text.h"
 
 namespace doppel::io {
@@ -42,77 +42,16 @@ const char* const kManifest = "manifest.json";
 
 // ---- manifest fields -----------------------------------------------------------------------
 
-// Where a value sits, for messages: "views[1].camera.fx".
-std::string at(const std::string& where, const std::string& key) {
-  return where + ": " + key;
+Eigen::VectorXd numbers(const JsonField& field) {
+  field.list(kMaxValues);
+  const std::vector<double> v = field.numbers();
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
-void only_keys(const json& object, std::initializer_list<const char*> keys, const std::string& where,
-               const std::string& name) {
-  for (const auto& item : object.items())
-    if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return item.key() == k; }))
-      throw InputError(fmt::format("{}: unknown key \"{}\" in {}", where, item.key().substr(0, 64), name));
-}
-
-const json& field(const json& object, const char* key, const std::string& where, const std::string& prefix) {
-  const auto it = object.find(key);
-  if (it == object.end()) throw InputError(at(where, prefix + key) + " is missing");
-  return *it;
-}
-
-std::string text_field(const json& object, const char* key, const std::string& where, const std::string& prefix = "") {
-  const json& v = field(object, key, where, prefix);
-  if (!v.is_string()) throw InputError(at(where, prefix + key) + " is not a string");
-  const std::string& s = v.get_ref<const std::string&>();
-  if (s.size() > kMaxStringLength) throw InputError(at(where, prefix + key) + " is too long");
-  return s;
-}
-
-double number_field(const json& object, const char* key, const std::string& where, const std::string& prefix = "") {
-  const json& v = field(object, key, where, prefix);
-  if (!v.is_number()) throw InputError(at(where, prefix + key) + " is not a number");
-  return v.get<double>();
-}
-
-int64_t integer_field(const json& object, const char* key, int64_t lo, int64_t hi, const std::string& where,
-                      const std::string& prefix = "") {
-  const json& v = field(object, key, where, prefix);
-  if (!v.is_number_integer()) throw InputError(at(where, prefix + key) + " is not an integer");
-  const bool in_range = v.is_number_unsigned() ? v.get<uint64_t>() <= static_cast<uint64_t>(hi) &&
-                                                     static_cast<int64_t>(v.get<uint64_t>()) >= lo
-                                               : v.get<int64_t>() >= lo && v.get<int64_t>() <= hi;
-  if (!in_range) throw InputError(fmt::format("{} is out of range ({} to {})", at(where, prefix + key), lo, hi));
-  return v.get<int64_t>();
-}
-
-const json& array_field(const json& object, const char* key, size_t max_size, const std::string& where,
-                        const std::string& prefix = "") {
-  const json& v = field(object, key, where, prefix);
-  if (!v.is_array()) throw InputError(at(where, prefix + key) + " is not a list");
-  if (v.size() > max_size)
-    throw InputError(fmt::format("{} has {} entries, at most {}", at(where, prefix + key), v.size(), max_size));
-  return v;
-}
-
-Eigen::VectorXd numbers_field(const json& object, const char* key, const std::string& where,
-                              const std::string& prefix = "") {
-  const json& v = array_field(object, key, kMaxValues, where, prefix);
-  Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
-  for (size_t i = 0; i < v.size(); ++i) {
-    if (!v[i].is_number()) throw InputError(fmt::format("{}[{}] is not a number", at(where, prefix + key), i));
-    out[static_cast<Eigen::Index>(i)] = v[i].get<double>();
-  }
-  return out;
-}
-
-std::vector<std::string> strings_field(const json& object, const char* key, const std::string& where) {
+std::vector<std::string> strings(const JsonField& field) {
   std::vector<std::string> out;
-  for (const json& s : array_field(object, key, kMaxStrings, where)) {
-    if (!s.is_string() || s.get_ref<const std::string&>().size() > kMaxStringLength)
-      throw InputError(
-          fmt::format("{}[{}] is not a string (of at most {} bytes)", at(where, key), out.size(), kMaxStringLength));
-    out.push_back(s.get<std::string>());
-  }
+  for (size_t i = 0, n = field.list(kMaxStrings); i < n; ++i)
+    out.push_back(field[i].string(kMaxStringLength));
   return out;
 }
 
@@ -135,10 +74,11 @@ std::string hex64(uint64_t v) {
   return fmt::format("{:016x}", v);
 }
 
-uint64_t parse_hex64(const std::string& s, const std::string& what) {
+uint64_t parse_hex64(const JsonField& field) {
+  const std::string& s = field.string();
   if (s.size() != 16 ||
       !std::all_of(s.begin(), s.end(), [](char c) { return std::isxdigit(static_cast<unsigned char>(c)); }))
-    throw InputError(what + " is not 16 hexadecimal digits");
+    field.fail("is not 16 hexadecimal digits");
   return std::stoull(s, nullptr, 16);
 }
 
@@ -365,82 +305,81 @@ TargetManifest parse_target_manifest(std::string_view text, const std::string& w
   const json doc = parse_json(text, where);
   if (!doc.is_object() || !doc.contains("format") || doc["format"] != kFormat)
     throw InputError(where + ": not a doppel target (no \"format\": \"doppel-target\")");
-  const int64_t version = integer_field(doc, "format_version", 0, INT32_MAX, where);
+  const JsonField root(doc, where);
+  const int64_t version = root["format_version"].integer(0, INT32_MAX);
   if (version != TargetModel::kFormatVersion)
     throw InputError(
         fmt::format("{}: format_version {}, this build reads format_version {} (rebuild the target "
                     "with this doppel, or use the doppel that wrote it)",
                     where, version, TargetModel::kFormatVersion));
-  only_keys(doc,
-            {"format", "format_version", "doppel_version", "name", "shape", "stature", "sources", "warnings",
-             "vertex_count", "rest_vertices", "texture_size", "median_texture", "views", "files"},
-            where, "the manifest");
+  root.only_keys({"format", "format_version", "doppel_version", "name", "shape", "stature",
+                  "sources", "warnings", "vertex_count", "rest_vertices", "texture_size",
+                  "median_texture", "views", "files"});
   TargetManifest m;
-  m.doppel_version = text_field(doc, "doppel_version", where);
-  m.name = text_field(doc, "name", where);
-  m.shape = numbers_field(doc, "shape", where);
-  m.stature = number_field(doc, "stature", where);
-  m.sources = strings_field(doc, "sources", where);
-  m.warnings = strings_field(doc, "warnings", where);
-  m.vertex_count = static_cast<int>(integer_field(doc, "vertex_count", 1, kMaxVertices, where));
-  m.texture_size = static_cast<int>(integer_field(doc, "texture_size", 1, kMaxTextureSize, where));
+  m.doppel_version = root["doppel_version"].string(kMaxStringLength);
+  m.name = root["name"].string(kMaxStringLength);
+  m.shape = numbers(root["shape"]);
+  m.stature = root["stature"].number();
+  m.sources = strings(root["sources"]);
+  m.warnings = strings(root["warnings"]);
+  m.vertex_count = static_cast<int>(root["vertex_count"].integer(1, kMaxVertices));
+  m.texture_size = static_cast<int>(root["texture_size"].integer(1, kMaxTextureSize));
 
   std::set<std::string> listed;
-  for (const json& f : array_field(doc, "files", kMaxFiles, where)) {
-    const std::string prefix = fmt::format("files[{}].", m.files.size());
-    if (!f.is_object()) throw InputError(at(where, prefix.substr(0, prefix.size() - 1)) + " is not an object");
-    only_keys(f, {"path", "bytes", "fnv1a64"}, where, prefix.substr(0, prefix.size() - 1));
+  const JsonField files = root["files"];
+  for (size_t i = 0, n = files.list(kMaxFiles); i < n; ++i) {
+    const JsonField f = files[i];
+    f.only_keys({"path", "bytes", "fnv1a64"});
     ManifestFile file;
-    file.path = text_field(f, "path", where, prefix);
+    const JsonField path = f["path"];
+    file.path = path.string(kMaxStringLength);
     if (!safe_name(file.path) || file.path == kManifest)
-      throw InputError(at(where, prefix + "path") + " is not a file name inside the target");
-    if (!listed.insert(file.path).second)
-      throw InputError(at(where, prefix + "path") + " lists " + file.path + " twice");
-    file.bytes = static_cast<uint64_t>(integer_field(f, "bytes", 0, kMaxFileBytes, where, prefix));
-    file.fnv1a64 = parse_hex64(text_field(f, "fnv1a64", where, prefix), at(where, prefix + "fnv1a64"));
+      path.fail("is not a file name inside the target");
+    if (!listed.insert(file.path).second) path.fail("lists " + file.path + " twice");
+    file.bytes = static_cast<uint64_t>(f["bytes"].integer(0, kMaxFileBytes));
+    file.fnv1a64 = parse_hex64(f["fnv1a64"]);
     m.files.push_back(std::move(file));
   }
   // A file the model needs: named by `key` of `object`, and listed.
-  auto member = [&](const json& object, const char* key, const std::string& prefix) {
-    std::string name = text_field(object, key, where, prefix);
-    if (!listed.count(name))
-      throw InputError(fmt::format("{} names {}, which the files list lacks", at(where, prefix + key), name));
+  auto member = [&](const JsonField& object, const char* key) {
+    const JsonField field = object[key];
+    std::string name = field.string(kMaxStringLength);
+    if (!listed.count(name)) field.fail(fmt::format("names {}, which the files list lacks", name));
     return name;
   };
-  m.rest_vertices = member(doc, "rest_vertices", "");
-  m.median_texture = member(doc, "median_texture", "");
+  m.rest_vertices = member(root, "rest_vertices");
+  m.median_texture = member(root, "median_texture");
   if (m.file(m.rest_vertices).bytes != static_cast<uint64_t>(m.vertex_count) * kVertexBytes)
     throw InputError(fmt::format("{}: {} is listed with {} bytes, {} vertices need {}", where, m.rest_vertices,
                                  m.file(m.rest_vertices).bytes, m.vertex_count,
                                  int64_t(m.vertex_count) * kVertexBytes));
 
-  for (const json& v : array_field(doc, "views", kMaxViews, where)) {
-    const std::string prefix = fmt::format("views[{}].", m.views.size());
-    if (!v.is_object()) throw InputError(at(where, prefix.substr(0, prefix.size() - 1)) + " is not an object");
-    only_keys(v, {"source", "camera", "pose", "yaw_degrees", "image", "mask", "texture", "visibility"}, where,
-              prefix.substr(0, prefix.size() - 1));
+  const JsonField views = root["views"];
+  for (size_t i = 0, n = views.list(kMaxViews); i < n; ++i) {
+    const JsonField v = views[i];
+    v.only_keys(
+        {"source", "camera", "pose", "yaw_degrees", "image", "mask", "texture", "visibility"});
     ManifestView view;
-    view.source = text_field(v, "source", where, prefix);
-    const json& c = field(v, "camera", where, prefix);
-    if (!c.is_object()) throw InputError(at(where, prefix + "camera") + " is not an object");
-    only_keys(c, {"width", "height", "fx", "fy", "cx", "cy"}, where, prefix + "camera");
-    const std::string cp = prefix + "camera.";
-    view.camera.width = static_cast<int>(integer_field(c, "width", 1, kMaxImageSide, where, cp));
-    view.camera.height = static_cast<int>(integer_field(c, "height", 1, kMaxImageSide, where, cp));
-    view.camera.fx = number_field(c, "fx", where, cp);
-    view.camera.fy = number_field(c, "fy", where, cp);
-    view.camera.cx = number_field(c, "cx", where, cp);
-    view.camera.cy = number_field(c, "cy", where, cp);
-    if (!(view.camera.fx > 0) || !(view.camera.fy > 0)) throw InputError(at(where, cp + "fx/fy") + " must be positive");
-    view.pose = numbers_field(v, "pose", where, prefix);
+    view.source = v["source"].string(kMaxStringLength);
+    const JsonField c = v["camera"];
+    c.only_keys({"width", "height", "fx", "fy", "cx", "cy"});
+    view.camera.width = static_cast<int>(c["width"].integer(1, kMaxImageSide));
+    view.camera.height = static_cast<int>(c["height"].integer(1, kMaxImageSide));
+    view.camera.fx = c["fx"].number();
+    view.camera.fy = c["fy"].number();
+    view.camera.cx = c["cx"].number();
+    view.camera.cy = c["cy"].number();
+    if (!(view.camera.fx > 0)) c["fx"].fail("must be positive");
+    if (!(view.camera.fy > 0)) c["fy"].fail("must be positive");
+    view.pose = numbers(v["pose"]);
     if (!m.views.empty() && view.pose.size() != m.views[0].pose.size())
-      throw InputError(fmt::format("{} has {} values, views[0] {}", at(where, prefix + "pose"), view.pose.size(),
-                                   m.views[0].pose.size()));
-    view.yaw_degrees = number_field(v, "yaw_degrees", where, prefix);
-    view.image = member(v, "image", prefix);
-    view.mask = member(v, "mask", prefix);
-    view.texture = member(v, "texture", prefix);
-    view.visibility = member(v, "visibility", prefix);
+      v["pose"].fail(
+          fmt::format("has {} values, views[0] {}", view.pose.size(), m.views[0].pose.size()));
+    view.yaw_degrees = v["yaw_degrees"].number();
+    view.image = member(v, "image");
+    view.mask = member(v, "mask");
+    view.texture = member(v, "texture");
+    view.visibility = member(v, "visibility");
     m.views.push_back(std::move(view));
   }
   return m;

@@ -107,7 +107,8 @@ TEST(ConstraintsFile, RejectsAFileThatIsNoConstraintList) {
   EXPECT_EQ(error_of("[]"), R"(c.json: expected an object {"constraints": [...]})");
   EXPECT_EQ(error_of("{}"), R"(c.json: missing the "constraints" list)");
   EXPECT_EQ(error_of(R"({"constraints": {}})"), R"(c.json: "constraints" must be a list)");
-  EXPECT_EQ(error_of(R"({"constraint": []})"), R"(c.json: unknown key "constraint" at the top level (only "constraints"))");
+  EXPECT_EQ(error_of(R"({"constraint": []})"),
+            R"(c.json: unknown key "constraint" (known: constraints))");
 }
 
 TEST(ConstraintsFile, NamesTheEntryAndTheProblem) {

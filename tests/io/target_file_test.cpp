@@ -285,19 +285,48 @@ TEST(TargetFileManifest, MalformedFieldsAreNamed) {
     return std::string("no error");
   };
   const std::string head = R"({"format": "doppel-target", "format_version": 1, )";
-  EXPECT_EQ(error(head + R"("doppel_version": "x"})"), "m.json: name is missing");
-  EXPECT_EQ(error(head + R"("colour": 1})"), "m.json: unknown key \"colour\" in the manifest");
-  EXPECT_EQ(error(R"({"format": "doppel-target", "format_version": 1.5})"), "m.json: format_version is not an integer");
+  EXPECT_EQ(error(head + R"("doppel_version": "x"})"), R"(m.json: missing "name")");
+  EXPECT_EQ(error(head + R"("colour": 1})"),
+            R"(m.json: unknown key "colour" (known: format, format_version, doppel_version, name, )"
+            "shape, stature, sources, warnings, vertex_count, rest_vertices, texture_size, "
+            "median_texture, views, files)");
+  EXPECT_EQ(error(R"({"format": "doppel-target", "format_version": 1.5})"),
+            R"(m.json: "format_version" must be a whole number from 0 to 2147483647)");
   const std::string body = head + R"("doppel_version": "x", "name": "a", "shape": [], "stature": 1, "sources": [],
       "warnings": [], "vertex_count": 2, "rest_vertices": "r.bin", "texture_size": 4, "median_texture": "t.png",
       "views": [], "files": [{"path": "r.bin", "bytes": 48, "fnv1a64": "0123456789abcdef"}, )";
   EXPECT_EQ(error(body + R"({"path": "t.png", "bytes": 9, "fnv1a64": "0123456789abcdef"}]})"), "no error");
   EXPECT_EQ(error(body + R"({"path": "../t.png", "bytes": 9, "fnv1a64": "0123456789abcdef"}]})"),
-            "m.json: files[1].path is not a file name inside the target");
+            R"(m.json: "files[1].path" is not a file name inside the target)");
   EXPECT_EQ(error(body + R"({"path": "u.png", "bytes": 9, "fnv1a64": "0123456789abcdef"}]})"),
-            "m.json: median_texture names t.png, which the files list lacks");
+            R"(m.json: "median_texture" names t.png, which the files list lacks)");
   EXPECT_EQ(error(body + R"({"path": "t.png", "bytes": -9, "fnv1a64": "0123456789abcdef"}]})"),
-            "m.json: files[1].bytes is out of range (0 to 17179869184)");
+            R"(m.json: "files[1].bytes" must be a whole number from 0 to 17179869184)");
+
+  // A field inside a view is named by its whole path.
+  const auto replaced = [](std::string text, const std::string& from, const std::string& to) {
+    const size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return text.replace(at, from.size(), to);
+  };
+  const std::string view =
+      R"({"source": "s", "camera": {"width": 4, "height": 4, "fx": 2, "fy": 2, "cx": 2, "cy": 2},)"
+      R"( "pose": [0, 0, 0, 1], "yaw_degrees": 0, "image": "t.png", "mask": "t.png",)"
+      R"( "texture": "t.png", "visibility": "t.png"})";
+  const auto with_view = [&](const std::string& v) {
+    return replaced(body + R"({"path": "t.png", "bytes": 9, "fnv1a64": "0123456789abcdef"}]})",
+                    R"("views": [])", R"("views": [)" + v + "]");
+  };
+  EXPECT_EQ(error(with_view(view)), "no error");
+  EXPECT_EQ(error(with_view(replaced(view, "0, 1]", R"(0, "1"])"))),
+            R"(m.json: "views[0].pose[3]" must be a number)");
+  EXPECT_EQ(error(with_view(replaced(view, R"("fx": 2, )", ""))),
+            R"(m.json: "views[0].camera" lacks "fx")");
+  EXPECT_EQ(error(with_view(replaced(view, R"("fy": 2)", R"("fy": -2)"))),
+            R"(m.json: "views[0].camera.fy" must be positive)");
+  EXPECT_EQ(
+      error(with_view(replaced(view, R"("cy": 2)", R"("cy": 2, "k1": 0)"))),
+      R"(m.json: "views[0].camera" has unknown key "k1" (known: width, height, fx, fy, cx, cy))");
 }
 
 // The published FNV-1a 64 test vectors.
