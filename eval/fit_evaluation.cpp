@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "core/clock.h"
+#include "core/percentile.h"
 #include "eval/statistics.h"
 #include "solver/contacts.h"
 #include "solver/motion_smoothing.h"
@@ -101,7 +102,8 @@ FitEvalReport evaluate_fit(const body::BodyModel& model, const body::ShapedBody&
   }
   for (double& e : report.joint_error_cm) e /= std::max<size_t>(1, mpjpe.size());
   report.mpjpe_cm = mean(mpjpe);
-  report.mpjpe_p95_cm = nearest_rank(mpjpe, 0.95);
+  std::sort(mpjpe.begin(), mpjpe.end());
+  report.mpjpe_p95_cm = percentile(mpjpe, 0.95);
   report.root_error_cm = mean(root);
   report.depth_error_pct = mean(depth);
   report.frozen_frames = static_cast<int>(frozen_mpjpe.size());
@@ -127,8 +129,9 @@ FitEvalReport evaluate_fit(const body::BodyModel& model, const body::ShapedBody&
     report.bone_error_cm = std::max(report.bone_error_cm,
                                     100 * std::abs((found.joints[j] - found.joints[p]).norm() - (body.joints[j] - body.joints[p]).norm()));
   }
-  report.fit_ms_p50 = nearest_rank(fit_ms, 0.5);
-  report.fit_ms_p95 = nearest_rank(fit_ms, 0.95);
+  std::sort(fit_ms.begin(), fit_ms.end());
+  report.fit_ms_p50 = percentile(fit_ms, 0.5);
+  report.fit_ms_p95 = percentile(fit_ms, 0.95);
   report.seconds = static_cast<double>(truth.size()) / options.fps;
   return report;
 }

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "core/percentile.h"
 #include "eval/statistics.h"
 
 namespace doppel::eval {
@@ -113,8 +114,10 @@ RetargetReport RetargetScorer::report() const {
   report.contacts = static_cast<int>(drifts.size());
   report.foot_drift_cm = mean(drifts), report.foot_drift_cm_max = max(drifts);
   report.joint_change_cm = change_count_ > 0 ? 100 * change_sum_ / change_count_ : 0;
-  report.solve_ms = mean(solve_ms_), report.solve_ms_p50 = nearest_rank(solve_ms_, 0.5);
-  report.solve_ms_p95 = nearest_rank(solve_ms_, 0.95), report.solve_ms_max = max(solve_ms_);
+  std::vector<double> sorted = solve_ms_;
+  std::sort(sorted.begin(), sorted.end());
+  report.solve_ms = mean(solve_ms_), report.solve_ms_p50 = percentile(sorted, 0.5);
+  report.solve_ms_p95 = percentile(sorted, 0.95), report.solve_ms_max = max(solve_ms_);
   return report;
 }
 

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/percentile.h"
 #include "eval/acceptance_window.h"
 #include "eval/image_metrics.h"
 #include "eval/statistics.h"
@@ -116,7 +117,9 @@ std::optional<MetricSummary> summarise(const std::vector<double>& v) {
   if (v.empty()) return std::nullopt;
   MetricSummary m;
   m.mean = mean(v);
-  m.median = nearest_rank(v, 0.5);
+  std::vector<double> sorted = v;
+  std::sort(sorted.begin(), sorted.end());
+  m.median = percentile(sorted, 0.5);
   m.min = *std::min_element(v.begin(), v.end());
   m.max = max(v);
   m.count = int64_t(v.size());

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "core/percentile.h"
+
 namespace doppel::stream {
 
 namespace {
@@ -69,18 +71,9 @@ Percentiles Series::summary() const {
   p.count = count_;
   if (count_ == 0) return p;
   const std::vector<std::pair<double, int64_t>> d = distribution();
-  // Nearest-rank percentiles: the reported value is one that was observed (or its bin's).
-  auto rank = [&](double q) {
-    const auto k = static_cast<int64_t>(std::clamp<double>(std::ceil(q * static_cast<double>(count_)), 1,
-                                                           static_cast<double>(count_)));
-    int64_t seen = 0;
-    for (const auto& [ms, n] : d)
-      if ((seen += n) >= k) return ms;
-    return d.back().first;
-  };
-  p.p50 = rank(0.50);
-  p.p95 = rank(0.95);
-  p.p99 = rank(0.99);
+  p.p50 = percentile(d, 0.50);
+  p.p95 = percentile(d, 0.95);
+  p.p99 = percentile(d, 0.99);
   p.max = static_cast<double>(max_) / 1e6;
   p.mean = static_cast<double>(sum_) / static_cast<double>(count_) / 1e6;
   return p;

@@ -1,1 +1,1 @@
-doppel_tests(core unit SOURCES camera_test.cpp config_test.cpp)
+doppel_tests(core unit SOURCES camera_test.cpp config_test.cpp percentile_test.cpp)

@@ -10,11 +10,8 @@
 namespace doppel::eval {
 namespace {
 
-TEST(Statistics, NearestRankMeanAndMaxOfAKnownSample) {
+TEST(Statistics, MeanAndMaxOfAKnownSample) {
   const std::vector<double> v = {5, 1, 4, 2, 3};
-  EXPECT_EQ(nearest_rank(v, 0.5), 3);
-  EXPECT_EQ(nearest_rank(v, 0.95), 5);
-  EXPECT_EQ(nearest_rank(v, 0.2), 1);
   EXPECT_EQ(mean(v), 3);
   EXPECT_EQ(max(v), 5);
   EXPECT_EQ(mean({}), 0);
