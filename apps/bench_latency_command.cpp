@@ -87,7 +87,7 @@ Config with_lookahead(const Config& config, int lookahead) {
 void check_lookahead(const Config& config, const StageModels& models, const VideoInfo& info) {
   solver::RetargetStage stage(*models.body, solver::retarget_stage_options(config, *models.body));
   VideoInfo opened = info;
-  opened.camera = camera_options(config).make(info.width, info.height);
+  opened.camera = pipeline_options(config, info).camera;  // the runs' camera
   stage.open(opened);
 }
 

@@ -99,7 +99,8 @@ void Pipeline::run_source() {
   // drained, and every 10 s of stream besides: what the stages free after the queues drained (a
   // lookahead's frames) would otherwise stay resident.
   bool backlog = false;  // frames were dropped since memory was last handed back
-  const int64_t trim_every = period_ns > 0 ? std::max<int64_t>(1, std::llround(10e9 / period_ns)) : 300;
+  const int64_t trim_every =
+      period_ns > 0 ? std::max<int64_t>(1, std::llround(10e9 / period_ns)) : 300;
   impl_->cpu_first_read = process_cpu_ns();
   try {
     while (!stop_reading_.load() && (options_.max_frames < 0 || index < options_.max_frames)) {

@@ -35,6 +35,8 @@ int64_t peak_rss_bytes() { return status_bytes("VmHWM:"); }
 
 int64_t rss_bytes() { return status_bytes("VmRSS:"); }
 
-void release_free_memory() { malloc_trim(0); }
+void release_free_memory() {
+  malloc_trim(0);
+}
 
 }  // namespace doppel::stream

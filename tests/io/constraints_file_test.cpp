@@ -155,7 +155,8 @@ TEST(ConstraintsFile, PositionsHaveTheRightLengthAndAreFinite) {
   const std::string bad3 = R"(c.json: constraint 0: "position" of a 3d constraint must be [x, y, z] in metres or "source")";
   const std::string bad2 = R"(c.json: constraint 0: "position" of a 2d constraint must be [x, y] in pixels or "source")";
   const auto entry = [](const std::string& kind, const std::string& position) {
-    return R"({"joint": "left_wrist", "frames": [0, 1], "kind": ")" + kind + R"(", "position": )" + position + "}";
+    return R"({"joint": "left_wrist", "frames": [0, 1], "kind": ")" + kind + R"(", "position": )" +
+           position + "}";
   };
   for (const char* p : {"[1, 2]", "[1, 2, 3, 4]", R"([1, "2", 3])", R"("src")", R"({"x": 1})", "null"})
     EXPECT_EQ(entries_error(entry("3d", p)), bad3) << p;

@@ -27,7 +27,8 @@ inline int64_t frame_number(const cv::Mat& m) {
 
 class NumberedSource : public io::Source {
  public:
-  NumberedSource(int64_t frames, bool live = false, int width = 32, int height = 24) : frames_(frames) {
+  NumberedSource(int64_t frames, bool live = false, int width = 32, int height = 24)
+      : frames_(frames) {
     info_.width = width;
     info_.height = height;
     info_.fps = {1000, 1};

@@ -140,9 +140,7 @@ TEST(Pipeline, LiveRunHandsABacklogsMemoryBackOnceItHasDrained) {
   kept.reserve(kFrames);
   // A long-running process has freed a frame-sized block before (the first frames it dropped or
   // wrote), and glibc has since taken frames from its heaps rather than from fresh mappings.
-  {
-    std::vector<char> once(static_cast<size_t>(2 * kFrameMb * (1 << 20)), 1);
-  }
+  { std::vector<char> once(static_cast<size_t>(2 * kFrameMb * (1 << 20)), 1); }
   // The sink stalls on frame 0 until both queues are full and frames are being dropped; then the
   // source slows to a camera's pace, so the stages catch up.
   source->before_read = [&](int64_t i) {
