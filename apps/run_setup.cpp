@@ -83,12 +83,12 @@ class StagePlan {
     steps_.push_back({std::move(setting), std::move(contract), std::move(make)});
   }
   // UsageError naming the setting that asked for a stage and the one its input needs.
-  std::vector<std::unique_ptr<Stage>> make(bool camera_given) const {
+  // The run always has a camera (pipeline_options builds it), so a gap is a field not written.
+  std::vector<std::unique_ptr<Stage>> make() const {
     std::vector<StageContract> chain;
     for (const Step& s : steps_) chain.push_back(s.contract);
-    if (const auto gap = stream::find_gap(chain, camera_given)) {
+    if (const auto gap = stream::find_gap(chain, true)) {
       const Step& s = steps_[gap->stage];
-      if (!gap->field) throw std::logic_error(s.setting + ": the run gave no camera");
       throw UsageError(fmt::format("{} reads {}: it needs {}", s.setting,
                                    packet_field_description(*gap->field),
                                    setting_that_writes(*gap->field)));
@@ -155,7 +155,7 @@ std::vector<std::unique_ptr<Stage>> run_stages(const Config& config, const Stage
       return std::make_unique<render::RenderStage>(*models.body, *models.target,
                                                    render_stage_options(config, info));
     });
-  return plan.make(true);
+  return plan.make();
 }
 
 stream::PipelineOptions pipeline_options(const Config& config, const VideoInfo& info) {
